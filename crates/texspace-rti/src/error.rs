@@ -18,21 +18,22 @@ pub enum RtiError {
         source: std::io::Error,
     },
     /// The file does not start with the expected magic string.
-    #[error("{file}: bad magic: expected {expected:?}, found {found:?}")]
+    #[error("{file}: bad magic: expected {expected:?}, found {found}")]
     BadMagic {
         /// The file concerned.
         file: PathBuf,
         /// What the format requires.
         expected: &'static str,
-        /// What the file holds (at most a few dozen characters).
+        /// What the file holds: its first characters when they are text,
+        /// else a description (never raw bytes).
         found: String,
     },
     /// The format string (or `type`/`colorspace`) is not one this crate knows.
-    #[error("{file}: unknown format {format:?}")]
+    #[error("{file}: unknown format {format}")]
     UnknownFormat {
         /// The file concerned.
         file: PathBuf,
-        /// The format name found.
+        /// The format name found (quoted), or a description of non-text.
         format: String,
     },
     /// A known but unsupported variant or feature (e.g. `PTM_FORMAT_LUM`,
@@ -91,6 +92,24 @@ pub enum RtiError {
         /// 1-based line number.
         line: usize,
         /// What is wrong.
+        message: String,
+    },
+    /// A file named by `file` (a plane, a photograph) is refused: it
+    /// resolves outside `file`'s folder or is not a regular file.
+    #[error("{file}: {message}")]
+    Refused {
+        /// The file that names it (or the file itself).
+        file: PathBuf,
+        /// What is refused and why.
+        message: String,
+    },
+    /// A declared size or a file is over a documented limit, or its memory
+    /// cannot be allocated.
+    #[error("{file}: {message}")]
+    TooLarge {
+        /// The file concerned.
+        file: PathBuf,
+        /// What is too large, the limit and how to raise it.
         message: String,
     },
     /// Fitting is impossible with the given input (too few or degenerate

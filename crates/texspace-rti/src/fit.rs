@@ -3,103 +3,14 @@
 // Small dense linear algebra reads best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use image::Rgb32FImage;
 
 use crate::error::{Result, RtiError};
+use crate::lp::{read_lp_with, read_photographs};
 use crate::ptm::{Ptm, PtmColor, PtmFormat};
-
-/// One entry of a `.lp` light-position file.
-#[derive(Debug, Clone, PartialEq)]
-pub struct LpEntry {
-    /// The photograph, resolved against the `.lp` file's directory.
-    pub image: PathBuf,
-    /// The light direction, normalised to unit length.
-    pub light: [f32; 3],
-}
-
-/// Reads a `.lp` file: a first line with the count `N`, then `N` lines
-/// `image_path lx ly lz` (the path may contain spaces: the last three fields
-/// are the direction). Relative paths are taken relative to the `.lp` file's
-/// directory. Blank lines after the entries are ignored.
-///
-/// `path`: the `.lp` file. Errors name it and the 1-based line.
-pub fn read_lp(path: impl AsRef<Path>) -> Result<Vec<LpEntry>> {
-    let path = path.as_ref();
-    let bytes = std::fs::read(path).map_err(|e| RtiError::Io {
-        file: path.to_path_buf(),
-        source: e,
-    })?;
-    let text = String::from_utf8_lossy(&bytes);
-    let base = path.parent().unwrap_or(Path::new(""));
-    let bad = |line: usize, message: String| RtiError::LpLine {
-        file: path.to_path_buf(),
-        line,
-        message,
-    };
-    let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim()));
-    let (ln, first) = lines
-        .by_ref()
-        .find(|(_, l)| !l.is_empty())
-        .ok_or_else(|| bad(1, "empty file (expected the image count)".into()))?;
-    let count: usize = first
-        .parse()
-        .map_err(|_| bad(ln, format!("{first:?} is not an image count")))?;
-    if count > 1_000_000 {
-        return Err(bad(ln, format!("image count {count} is implausible")));
-    }
-    let mut out = Vec::with_capacity(count);
-    let mut last = ln;
-    for (ln, line) in lines.by_ref() {
-        last = ln;
-        if out.len() == count {
-            if line.is_empty() {
-                continue;
-            }
-            return Err(bad(ln, format!("more entries than the count {count}")));
-        }
-        if line.is_empty() {
-            return Err(bad(ln, "blank line where an entry was expected".into()));
-        }
-        let mut parts = line.rsplitn(4, char::is_whitespace);
-        let mut nums = [0f32; 3];
-        for k in (0..3).rev() {
-            let tok = parts
-                .next()
-                .ok_or_else(|| bad(ln, "expected `image_path lx ly lz`".into()))?;
-            nums[k] = match tok.parse::<f32>() {
-                Ok(v) if v.is_finite() => v,
-                _ => return Err(bad(ln, format!("{tok:?} is not a finite number"))),
-            };
-        }
-        let name = parts.next().map(str::trim).unwrap_or("");
-        if name.is_empty() {
-            return Err(bad(ln, "missing image path".into()));
-        }
-        let n = (nums[0] * nums[0] + nums[1] * nums[1] + nums[2] * nums[2]).sqrt();
-        if n == 0.0 || !n.is_finite() {
-            return Err(bad(ln, "zero light direction".into()));
-        }
-        let p = Path::new(name);
-        let image = if p.is_absolute() {
-            p.to_path_buf()
-        } else {
-            base.join(p)
-        };
-        out.push(LpEntry {
-            image,
-            light: nums.map(|c| c / n),
-        });
-    }
-    if out.len() < count {
-        return Err(bad(
-            last + 1,
-            format!("file ends after {} of {count} entries", out.len()),
-        ));
-    }
-    Ok(out)
-}
+use crate::untrusted::Limits;
 
 /// The linear least-squares operator of the PTM biquadratic for a fixed set
 /// of light directions: `M = (AᵀA)⁻¹Aᵀ`, `A` having one row
@@ -128,11 +39,9 @@ impl PtmSolver {
         let rows: Vec<[f64; 6]> = lights
             .iter()
             .map(|l| {
-                let n = ((l[0] * l[0] + l[1] * l[1] + l[2] * l[2]) as f64).sqrt();
-                let (u, v) = if n > 0.0 && n.is_finite() {
-                    (l[0] as f64 / n, l[1] as f64 / n)
-                } else {
-                    (f64::NAN, f64::NAN)
+                let (u, v) = match crate::lp::normalise_safely(*l) {
+                    Some(d) if l.iter().all(|c| c.is_finite()) => (d[0] as f64, d[1] as f64),
+                    _ => (f64::NAN, f64::NAN),
                 };
                 [u * u, v * v, u * v, u, v, 1.0]
             })
@@ -371,21 +280,17 @@ pub fn fit_ptm(lights: &[[f32; 3]], images: &[Rgb32FImage], color: PtmColor) -> 
 }
 
 /// Reads a `.lp` file and its photographs (any format the `image` crate is
-/// built with here: PNG, JPEG) and fits a PTM with [`fit_ptm`].
+/// built with here: PNG, JPEG) within [`Limits::from_env`] and fits a PTM
+/// with [`fit_ptm`] (see [`read_lp_with`] and [`read_photographs`] for what
+/// is refused).
 ///
 /// `lp`: the `.lp` file. `color`: RGB or LRGB output. All photographs are
 /// held in memory as `f32` RGB while fitting.
 pub fn fit_ptm_from_lp(lp: impl AsRef<Path>, color: PtmColor) -> Result<Ptm> {
-    let entries = read_lp(lp)?;
-    let mut images = Vec::with_capacity(entries.len());
-    for e in &entries {
-        let img = image::open(&e.image).map_err(|err| RtiError::Image {
-            file: e.image.clone(),
-            what: "photograph".into(),
-            message: err.to_string(),
-        })?;
-        images.push(img.to_rgb32f());
-    }
+    let lp = lp.as_ref();
+    let limits = Limits::from_env_for(lp)?;
+    let entries = read_lp_with(lp, &limits)?;
+    let images = read_photographs(lp, &entries, &limits)?;
     let lights: Vec<[f32; 3]> = entries.iter().map(|e| e.light).collect();
     fit_ptm(&lights, &images, color)
 }

@@ -16,6 +16,10 @@
 //! * [`fit_ptm`], [`fit_ptm_from_lp`], [`read_lp`], [`PtmSolver`]: fitting.
 //!
 //! Errors are [`RtiError`]; malformed input gives an `Err`, never a panic.
+//! Files from elsewhere are read within [`Limits`] (sizes checked before
+//! allocating, referenced files only inside the referring file's folder):
+//! see the `_with` readers and the README's "Relightable files you did not
+//! make".
 
 // `x % n == 0` kept over `is_multiple_of` (Rust 1.87) for the workspace's
 // rust-version 1.75.
@@ -23,25 +27,15 @@
 
 mod error;
 mod fit;
+mod lp;
 mod ptm;
 mod texture;
+mod untrusted;
 
 pub use error::{Result, RtiError};
-pub use fit::{fit_ptm, fit_ptm_from_lp, read_lp, LpEntry, PtmSolver};
+pub use fit::{fit_ptm, fit_ptm_from_lp, PtmSolver};
+pub use lp::{photograph_dimensions, read_lp, read_lp_with, read_photographs, LpEntry};
 pub use ptm::{Ptm, PtmColor, PtmFormat, PtmJpegHeader};
+pub use untrusted::{Limits, DEFAULT_MAX_PIXELS};
 pub use texture::{hsh_weights, ptm_light_from_lu_lv, Basis, ColorModel, RelightableTexture};
 
-/// Decodes a JPEG from memory, turning a decoder panic (on hostile input)
-/// into an error message as well.
-pub(crate) fn decode_jpeg_guarded(
-    bytes: &[u8],
-) -> std::result::Result<image::DynamicImage, String> {
-    let r = std::panic::catch_unwind(|| {
-        image::load_from_memory_with_format(bytes, image::ImageFormat::Jpeg)
-    });
-    match r {
-        Ok(Ok(img)) => Ok(img),
-        Ok(Err(e)) => Err(e.to_string()),
-        Err(_) => Err("the JPEG decoder failed on this stream".into()),
-    }
-}

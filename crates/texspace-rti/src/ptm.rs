@@ -67,6 +67,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::error::{Result, RtiError};
+use crate::untrusted::{decode_checked, describe_found, read_bounded, try_zeroed, Limits};
 
 /// The colour model of a PTM: one polynomial per channel, or one luminance
 /// polynomial times a per-texel colour.
@@ -171,8 +172,6 @@ pub struct Ptm {
 
 /// Largest accepted width or height (JPEG's own limit).
 const MAX_SIDE: u64 = 65_535;
-/// Largest accepted texel count (keeps allocations bounded on bad headers).
-const MAX_TEXELS: u64 = 1 << 28;
 
 impl Ptm {
     /// Number of raw coefficient bytes per texel: 6 (LRGB) or 18 (RGB).
@@ -202,44 +201,62 @@ impl Ptm {
         (raw as f32 - self.bias[i] as f32) * self.scale[i]
     }
 
-    /// Reads a `.ptm` file (any of the four supported variants).
+    /// Reads a `.ptm` file (any of the four supported variants) within
+    /// [`Limits::from_env`].
     ///
     /// `path`: the file. Errors name it.
     pub fn read(path: impl AsRef<Path>) -> Result<Ptm> {
         let path = path.as_ref();
-        let bytes = std::fs::read(path).map_err(|e| RtiError::Io {
-            file: path.to_path_buf(),
-            source: e,
-        })?;
-        Ptm::from_bytes(&bytes, path)
+        Ptm::read_with(path, &Limits::from_env_for(path)?)
     }
 
-    /// Parses the bytes of a `.ptm` file.
+    /// [`Ptm::read`] within `limits`: the file is at most
+    /// `limits.max_file_bytes`, the image at most `limits.max_pixels`.
+    pub fn read_with(path: impl AsRef<Path>, limits: &Limits) -> Result<Ptm> {
+        let path = path.as_ref();
+        let bytes = read_bounded(path, limits)?;
+        Ptm::from_bytes_with(&bytes, path, limits)
+    }
+
+    /// Parses the bytes of a `.ptm` file within [`Limits::from_env`].
     ///
     /// `bytes`: the whole file. `name`: what errors call it (a path, or e.g.
     /// `"<memory>"`). Never panics on malformed input.
     pub fn from_bytes(bytes: &[u8], name: impl AsRef<Path>) -> Result<Ptm> {
+        let name = name.as_ref();
+        Ptm::from_bytes_with(bytes, name, &Limits::from_env_for(name)?)
+    }
+
+    /// [`Ptm::from_bytes`] within `limits`. The declared size is checked
+    /// against `limits.max_pixels` and against the bytes present before
+    /// anything is allocated; JPEG planes are decoded one at a time with the
+    /// decoder's limits set to the declared size, so reading takes the
+    /// result's memory plus one plane.
+    pub fn from_bytes_with(bytes: &[u8], name: impl AsRef<Path>, limits: &Limits) -> Result<Ptm> {
         let file = name.as_ref().to_path_buf();
         let mut h = Header {
             bytes,
             pos: 0,
             file: &file,
         };
-        let magic = h.token("version string")?;
+        let magic_bytes = h.token_bytes("version string")?;
+        let magic = String::from_utf8_lossy(magic_bytes).into_owned();
         if magic != "PTM_1.2" {
             if magic.starts_with("PTM_1.") {
                 return Err(RtiError::Unsupported {
-                    file,
-                    what: format!("version {magic:?} (only PTM_1.2 is read)"),
+                    file: file.clone(),
+                    what: format!("version {} (only PTM_1.2 is read)", describe_found(magic_bytes)),
                 });
             }
+            let text = magic_bytes.iter().all(|b| b.is_ascii_graphic());
             return Err(RtiError::BadMagic {
-                file,
+                file: file.clone(),
                 expected: "PTM_1.2",
-                found: magic.chars().take(32).collect(),
+                found: describe_found(if text { magic_bytes } else { &bytes[..bytes.len().min(64)] }),
             });
         }
-        let fmt_name = h.token("format string")?;
+        let fmt_bytes = h.token_bytes("format string")?;
+        let fmt_name = String::from_utf8_lossy(fmt_bytes).into_owned();
         let format = match fmt_name.as_str() {
             "PTM_FORMAT_RGB" => PtmFormat::Rgb,
             "PTM_FORMAT_LRGB" => PtmFormat::Lrgb,
@@ -255,10 +272,10 @@ impl Ptm {
                     what: format!("format {fmt_name}"),
                 })
             }
-            other => {
+            _ => {
                 return Err(RtiError::UnknownFormat {
-                    file,
-                    format: other.chars().take(64).collect(),
+                    file: file.clone(),
+                    format: describe_found(fmt_bytes),
                 })
             }
         };
@@ -270,12 +287,7 @@ impl Ptm {
                 what: format!("image size {width}×{height} (each side must be 1..={MAX_SIDE})"),
             });
         }
-        if width * height > MAX_TEXELS {
-            return Err(RtiError::BadHeader {
-                file,
-                what: format!("image size {width}×{height} exceeds {MAX_TEXELS} texels"),
-            });
-        }
+        limits.check_pixels(&file, "the image", width, height)?;
         let mut scale = [0f32; 6];
         for (i, s) in scale.iter_mut().enumerate() {
             *s = h.float(&format!("scale {i}"))?;
@@ -308,8 +320,8 @@ impl Ptm {
                         available: data.len() as u64,
                     });
                 }
-                let mut coefficients = vec![0u8; coeff_len];
-                let mut rgb = vec![0u8; rgb_len];
+                let mut coefficients = try_zeroed(coeff_len, &file, "the coefficients")?;
+                let mut rgb = try_zeroed(rgb_len, &file, "the colours")?;
                 match color {
                     PtmColor::Rgb => {
                         for ch in 0..3 {
@@ -361,24 +373,19 @@ impl Ptm {
                     compressed_sizes,
                     side_info_sizes,
                 };
-                let planes = decode_jpeg_planes(&bytes[h.pos..], &header, w, hgt, &file)?;
                 let color = format.color();
-                let mut coefficients = vec![0u8; n * if color == PtmColor::Rgb { 18 } else { 6 }];
-                let mut rgb = vec![0u8; if color == PtmColor::Lrgb { n * 3 } else { 0 }];
-                for (p, plane) in planes.iter().enumerate() {
-                    // (destination buffer, bytes per texel, offset in texel)
-                    let (dst, stride, off): (&mut Vec<u8>, usize, usize) = match color {
-                        PtmColor::Rgb => (&mut coefficients, 18, (p / 6) * 6 + p % 6),
-                        PtmColor::Lrgb if p < 6 => (&mut coefficients, 6, p),
-                        PtmColor::Lrgb => (&mut rgb, 3, p - 6),
-                    };
-                    for (r, row) in plane.chunks_exact(w).enumerate() {
-                        let y = hgt - 1 - r;
-                        for (x, &v) in row.iter().enumerate() {
-                            dst[(y * w + x) * stride + off] = v;
-                        }
-                    }
-                }
+                let mut coefficients =
+                    try_zeroed(n * if color == PtmColor::Rgb { 18 } else { 6 }, &file, "the coefficients")?;
+                let mut rgb = try_zeroed(if color == PtmColor::Lrgb { n * 3 } else { 0 }, &file, "the colours")?;
+                decode_jpeg_planes(
+                    &bytes[h.pos..],
+                    &header,
+                    (w, hgt),
+                    &mut coefficients,
+                    &mut rgb,
+                    &file,
+                    limits,
+                )?;
                 Ok(Ptm {
                     width: width as u32,
                     height: height as u32,
@@ -507,7 +514,7 @@ struct Header<'a> {
     file: &'a PathBuf,
 }
 
-impl Header<'_> {
+impl<'a> Header<'a> {
     fn bad(&self, what: String) -> RtiError {
         RtiError::BadHeader {
             file: self.file.clone(),
@@ -517,6 +524,11 @@ impl Header<'_> {
 
     /// Next white-space separated token (at most 64 bytes).
     fn token(&mut self, what: &str) -> Result<String> {
+        Ok(String::from_utf8_lossy(self.token_bytes(what)?).into_owned())
+    }
+
+    /// The bytes of the next token (at most 64).
+    fn token_bytes(&mut self, what: &str) -> Result<&'a [u8]> {
         while self.pos < self.bytes.len() && self.bytes[self.pos].is_ascii_whitespace() {
             self.pos += 1;
         }
@@ -530,14 +542,15 @@ impl Header<'_> {
         if start == self.pos {
             return Err(self.bad(format!("missing {what} (file ends in the header)")));
         }
-        Ok(String::from_utf8_lossy(&self.bytes[start..self.pos]).into_owned())
+        let bytes: &'a [u8] = self.bytes;
+        Ok(&bytes[start..self.pos])
     }
 
     fn float(&mut self, what: &str) -> Result<f32> {
         let t = self.token(what)?;
         match t.parse::<f32>() {
             Ok(v) if v.is_finite() => Ok(v),
-            _ => Err(self.bad(format!("{what}: {t:?} is not a finite number"))),
+            _ => Err(self.bad(format!("{what}: {} is not a finite number", describe_found(t.as_bytes())))),
         }
     }
 
@@ -549,14 +562,14 @@ impl Header<'_> {
         // Tolerate integral values written as floats ("160.0").
         match t.parse::<f64>() {
             Ok(v) if v.fract() == 0.0 && v.abs() <= i32::MAX as f64 => Ok(v as i32),
-            _ => Err(self.bad(format!("{what}: {t:?} is not an integer"))),
+            _ => Err(self.bad(format!("{what}: {} is not an integer", describe_found(t.as_bytes())))),
         }
     }
 
     fn uint(&mut self, what: &str) -> Result<u64> {
         let t = self.token(what)?;
         t.parse::<u64>()
-            .map_err(|_| self.bad(format!("{what}: {t:?} is not a non-negative integer")))
+            .map_err(|_| self.bad(format!("{what}: {} is not a non-negative integer", describe_found(t.as_bytes()))))
     }
 
     fn ints(&mut self, what: &str, n: usize) -> Result<Vec<i32>> {
@@ -588,15 +601,19 @@ impl Header<'_> {
     }
 }
 
-/// Decodes, predicts and corrects the JPEG planes of a compressed PTM.
-/// Returns the planes in the file's (bottom-up) row order.
+/// Decodes, predicts and corrects the JPEG planes of a compressed PTM,
+/// one at a time, straight into the (top-row-first) output buffers; a
+/// reference plane is read back from them, so memory beyond the result is
+/// one plane and its stream.
 fn decode_jpeg_planes(
     data: &[u8],
     hd: &PtmJpegHeader,
-    w: usize,
-    h: usize,
+    (w, h): (usize, usize),
+    coefficients: &mut [u8],
+    rgb: &mut [u8],
     file: &Path,
-) -> Result<Vec<Vec<u8>>> {
+    limits: &Limits,
+) -> Result<()> {
     let np = hd.transforms.len();
     let bad = |what: String| RtiError::BadHeader {
         file: file.to_path_buf(),
@@ -650,51 +667,54 @@ fn decode_jpeg_planes(
         .zip(&hd.side_info_sizes)
         .try_fold(0u64, |acc, (a, b)| acc.checked_add(*a)?.checked_add(*b))
         .ok_or_else(|| bad("plane sizes overflow".into()))?;
-    if (data.len() as u64) < total {
-        // Name the first plane that does not fit.
-        let mut pos = 0u64;
-        for p in 0..np {
-            let need = hd.compressed_sizes[p] + hd.side_info_sizes[p];
-            if pos + need > data.len() as u64 {
-                return Err(RtiError::Truncated {
-                    file: file.to_path_buf(),
-                    what: format!("plane {p}"),
-                    needed: need,
-                    available: (data.len() as u64).saturating_sub(pos),
-                });
-            }
-            pos += need;
-        }
-    }
-    // Decode every stream.
-    let mut stored: Vec<Vec<u8>> = Vec::with_capacity(np);
-    let mut side: Vec<&[u8]> = Vec::with_capacity(np);
-    let mut pos = 0usize;
+    let mut starts = Vec::with_capacity(np);
+    let mut pos = 0u64;
     for p in 0..np {
-        let len = hd.compressed_sizes[p] as usize;
-        let stream = &data[pos..pos + len];
-        pos += len;
-        let slen = hd.side_info_sizes[p] as usize;
-        side.push(&data[pos..pos + slen]);
-        pos += slen;
-        stored.push(decode_gray_jpeg(stream, w, h, file, p)?);
+        let need = hd.compressed_sizes[p] + hd.side_info_sizes[p];
+        if pos + need > data.len() as u64 {
+            return Err(RtiError::Truncated {
+                file: file.to_path_buf(),
+                what: format!("plane {p}"),
+                needed: need,
+                available: (data.len() as u64).saturating_sub(pos),
+            });
+        }
+        starts.push(pos as usize);
+        pos += need;
     }
+    debug_assert_eq!(pos, total);
+    // Where texel `i` of plane `p` (file order: bottom row first) goes.
+    let slot = |p: usize| -> (bool, usize, usize) {
+        // (into rgb?, bytes per texel, offset in texel)
+        if np == 18 {
+            (false, 18, p)
+        } else if p < 6 {
+            (false, 6, p)
+        } else {
+            (true, 3, p - 6)
+        }
+    };
+    let dst_index = |i: usize, stride: usize, off: usize| -> usize {
+        let (r, x) = (i / w, i % w);
+        ((h - 1 - r) * w + x) * stride + off
+    };
     // Reconstruct in order.
-    let mut done: Vec<Option<Vec<u8>>> = vec![None; np];
     for &p in &rank_to_plane {
-        let mut plane = std::mem::take(&mut stored[p]);
+        let (s0, len) = (starts[p], hd.compressed_sizes[p] as usize);
+        let side = &data[s0 + len..s0 + len + hd.side_info_sizes[p] as usize];
+        let mut plane = decode_gray_jpeg(&data[s0..s0 + len], w, h, file, p, limits)?;
         let r = hd.reference_planes[p];
         if r >= 0 {
-            let reference = done[r as usize]
-                .as_ref()
-                .ok_or_else(|| bad(format!("reference plane {r} not reconstructed")))?;
+            let (in_rgb, stride, off) = slot(r as usize);
+            let src: &[u8] = if in_rgb { rgb } else { coefficients };
             let invert = hd.transforms[p] & 1 != 0;
-            for (v, &rv) in plane.iter_mut().zip(reference) {
+            for (i, v) in plane.iter_mut().enumerate() {
+                let rv = src[dst_index(i, stride, off)];
                 let rv = if invert { 255 - rv } else { rv };
                 *v = v.wrapping_add(rv).wrapping_sub(128);
             }
         }
-        for rec in side[p].chunks_exact(5) {
+        for rec in side.chunks_exact(5) {
             let off = u32::from_be_bytes([rec[0], rec[1], rec[2], rec[3]]) as usize;
             if off >= plane.len() {
                 return Err(bad(format!(
@@ -704,32 +724,36 @@ fn decode_jpeg_planes(
             }
             plane[off] = rec[4];
         }
-        done[p] = Some(plane);
+        let (in_rgb, stride, off) = slot(p);
+        let dst: &mut [u8] = if in_rgb { rgb } else { coefficients };
+        for (i, &v) in plane.iter().enumerate() {
+            dst[dst_index(i, stride, off)] = v;
+        }
     }
-    Ok(done.into_iter().map(|p| p.unwrap_or_default()).collect())
+    Ok(())
 }
 
-/// Decodes one grayscale JPEG stream of the expected size.
+/// Decodes one grayscale JPEG stream of the expected size (checked on its
+/// header, against `limits` and against the stream's length first).
 pub(crate) fn decode_gray_jpeg(
     stream: &[u8],
     w: usize,
     h: usize,
     file: &Path,
     plane: usize,
+    limits: &Limits,
 ) -> Result<Vec<u8>> {
+    let what = format!("plane {plane}");
     let err = |message: String| RtiError::Image {
         file: file.to_path_buf(),
-        what: format!("plane {plane}"),
+        what: what.clone(),
         message,
     };
-    let img = crate::decode_jpeg_guarded(stream).map_err(err)?;
-    if img.width() as usize != w || img.height() as usize != h {
-        return Err(err(format!(
-            "is {}×{}, header says {w}×{h}",
-            img.width(),
-            img.height()
-        )));
+    let (dw, dh) = crate::untrusted::image_dimensions(stream, image::ImageFormat::Jpeg).map_err(err)?;
+    if dw as usize != w || dh as usize != h {
+        return Err(err(format!("is {dw}×{dh}, header says {w}×{h}")));
     }
+    let img = decode_checked(stream, image::ImageFormat::Jpeg, file, &what, limits)?;
     match img {
         image::DynamicImage::ImageLuma8(g) => Ok(g.into_raw()),
         other => Err(err(format!(

@@ -6,6 +6,7 @@ use image::RgbImage;
 
 use crate::error::{Result, RtiError};
 use crate::ptm::{Ptm, PtmColor};
+use crate::untrusted::{decode_checked, image_dimensions, read_reference, resolve_reference, try_zeroed, Limits};
 
 /// The light-dependent basis a texture's coefficients multiply.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -149,18 +150,29 @@ pub struct RelightableTexture {
 
 impl RelightableTexture {
     /// Opens a relightable texture: a `.ptm` file, or a relight/OpenLIME
-    /// directory (or its `info.json`).
+    /// directory (or its `info.json`), within [`Limits::from_env`].
     ///
     /// `path`: the file or directory.
     pub fn open(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
+        Self::open_with(path, &Limits::from_env_for(path)?)
+    }
+
+    /// [`Self::open`] within `limits` (see [`Ptm::read_with`] and
+    /// [`Self::open_relight_dir_with`]).
+    pub fn open_with(path: impl AsRef<Path>, limits: &Limits) -> Result<Self> {
+        let path = path.as_ref();
         if path.is_dir() {
-            return Self::open_relight_dir(path);
+            return Self::open_relight_dir_with(path, limits);
         }
         if path.file_name().and_then(|n| n.to_str()) == Some("info.json") {
-            return Self::open_relight_dir(path.parent().unwrap_or(Path::new(".")));
+            let dir = match path.parent() {
+                Some(d) if !d.as_os_str().is_empty() => d,
+                _ => Path::new("."),
+            };
+            return Self::open_relight_dir_with(dir, limits);
         }
-        Self::from_ptm(&Ptm::read(path)?)
+        Self::from_ptm_owned(Ptm::read_with(path, limits)?)
     }
 
     /// Converts a [`Ptm`] for evaluation.
@@ -169,8 +181,55 @@ impl RelightableTexture {
     /// [`Ptm::read`] returns); otherwise [`RtiError::BadHeader`] naming
     /// `"<memory>"`.
     pub fn from_ptm(ptm: &Ptm) -> Result<Self> {
+        Self::check_ptm(ptm)?;
+        let data = match ptm.color {
+            PtmColor::Rgb => {
+                let mut d = try_zeroed(0, Path::new("<memory>"), "")?;
+                d.try_reserve_exact(ptm.coefficients.len()).map_err(|_| RtiError::TooLarge {
+                    file: "<memory>".into(),
+                    message: "cannot allocate a copy of the coefficients (out of memory)".into(),
+                })?;
+                d.extend_from_slice(&ptm.coefficients);
+                d
+            }
+            PtmColor::Lrgb => Self::interleave_lrgb(ptm)?,
+        };
+        Ok(Self::from_ptm_data(ptm, data))
+    }
+
+    /// [`Self::from_ptm`] without copying an RGB PTM's coefficients.
+    fn from_ptm_owned(mut ptm: Ptm) -> Result<Self> {
+        Self::check_ptm(&ptm)?;
+        let data = match ptm.color {
+            PtmColor::Rgb => std::mem::take(&mut ptm.coefficients),
+            PtmColor::Lrgb => {
+                let d = Self::interleave_lrgb(&ptm)?;
+                ptm.coefficients = Vec::new();
+                ptm.rgb = Vec::new();
+                d
+            }
+        };
+        Ok(Self::from_ptm_data(&ptm, data))
+    }
+
+    /// LRGB: six luminance coefficients then three colour bytes per texel.
+    fn interleave_lrgb(ptm: &Ptm) -> Result<Vec<u8>> {
         let n = ptm.width as usize * ptm.height as usize;
-        let (nplanes, color) = match ptm.color {
+        let mut d = try_zeroed(0, Path::new("<memory>"), "")?;
+        d.try_reserve_exact(n * 9).map_err(|_| RtiError::TooLarge {
+            file: "<memory>".into(),
+            message: format!("cannot allocate {} bytes for the texture (out of memory)", n * 9),
+        })?;
+        for t in 0..n {
+            d.extend_from_slice(&ptm.coefficients[t * 6..t * 6 + 6]);
+            d.extend_from_slice(&ptm.rgb[t * 3..t * 3 + 3]);
+        }
+        Ok(d)
+    }
+
+    fn check_ptm(ptm: &Ptm) -> Result<()> {
+        let n = ptm.width as usize * ptm.height as usize;
+        let (_, color) = match ptm.color {
             PtmColor::Rgb => (18, ColorModel::Rgb),
             PtmColor::Lrgb => (9, ColorModel::Lrgb),
         };
@@ -191,6 +250,14 @@ impl RelightableTexture {
                 ),
             });
         }
+        Ok(())
+    }
+
+    fn from_ptm_data(ptm: &Ptm, data: Vec<u8>) -> Self {
+        let (nplanes, color) = match ptm.color {
+            PtmColor::Rgb => (18, ColorModel::Rgb),
+            PtmColor::Lrgb => (9, ColorModel::Lrgb),
+        };
         let mut mul = vec![1.0 / 255.0; nplanes];
         let mut add = vec![0.0; nplanes];
         let nc = if color == ColorModel::Rgb { 3 } else { 1 };
@@ -200,19 +267,8 @@ impl RelightableTexture {
                 add[ch * 6 + i] = -(ptm.bias[i] as f32) * ptm.scale[i] / 255.0;
             }
         }
-        let data = match ptm.color {
-            // Coefficient layout already is channel·6 + i.
-            PtmColor::Rgb => ptm.coefficients.clone(),
-            PtmColor::Lrgb => {
-                let mut d = Vec::with_capacity(n * 9);
-                for t in 0..n {
-                    d.extend_from_slice(&ptm.coefficients[t * 6..t * 6 + 6]);
-                    d.extend_from_slice(&ptm.rgb[t * 3..t * 3 + 3]);
-                }
-                d
-            }
-        };
-        Ok(RelightableTexture {
+        // RGB: the coefficient layout already is channel·6 + i.
+        RelightableTexture {
             width: ptm.width,
             height: ptm.height,
             basis: Basis::Ptm,
@@ -222,7 +278,7 @@ impl RelightableTexture {
             add,
             data,
             lights: Vec::new(),
-        })
+        }
     }
 
     /// Opens a relight/OpenLIME web layout: `info.json` plus `plane_N.jpg`.
@@ -251,15 +307,25 @@ impl RelightableTexture {
     /// capture to a mean absolute difference of 5–8 levels of 255, the scaled
     /// one to 11–31 levels (about 1.34× too bright).
     ///
-    /// `dir`: the directory holding `info.json`.
+    /// `dir`: the directory holding `info.json`. Read within
+    /// [`Limits::from_env`].
     pub fn open_relight_dir(dir: impl AsRef<Path>) -> Result<Self> {
         let dir = dir.as_ref();
+        Self::open_relight_dir_with(dir, &Limits::from_env_for(dir)?)
+    }
+
+    /// [`Self::open_relight_dir`] within `limits`. The planes are files in
+    /// `info.json`'s own folder (one that is a link to outside it, or not a
+    /// regular file, is refused); the declared size is checked against
+    /// `limits.max_pixels` and against every plane's header (and, for
+    /// JPEG, its length) before the texture is allocated.
+    pub fn open_relight_dir_with(dir: impl AsRef<Path>, limits: &Limits) -> Result<Self> {
+        let dir = dir.as_ref();
         let info_path = dir.join("info.json");
-        let text = std::fs::read(&info_path).map_err(|e| RtiError::Io {
-            file: info_path.clone(),
-            source: e,
-        })?;
+        let info_limits = Limits { max_file_bytes: limits.max_file_bytes.min(64 << 20), ..*limits };
+        let text = crate::untrusted::read_bounded(&info_path, &info_limits)?;
         let info = RelightInfo::parse(&text, &info_path)?;
+        limits.check_pixels(&info_path, "the texture", info.width as u64, info.height as u64)?;
         let nb = info.basis.len();
         let nplanes = info.nplanes;
         // For each file plane p, its canonical plane index.
@@ -295,26 +361,38 @@ impl RelightableTexture {
         }
         let (w, h) = (info.width as usize, info.height as usize);
         let n = w * h;
-        let mut data = vec![0u8; n * nplanes];
         let njpegs = nplanes.div_ceil(3);
+        // Every plane's file and declared size, before allocating.
+        let mut planes = Vec::with_capacity(njpegs);
         for j in 0..njpegs {
-            let file = dir.join(format!("plane_{j}.jpg"));
-            let bytes = std::fs::read(&file).map_err(|e| RtiError::Io {
+            let name = format!("plane_{j}.jpg");
+            let canon = resolve_reference(&info_path, &name, limits)?;
+            let file = dir.join(&name);
+            let bytes = read_reference(&canon, &file, limits)?;
+            let (pw, ph) = image_dimensions(&bytes, image::ImageFormat::Jpeg).map_err(|message| RtiError::Image {
                 file: file.clone(),
-                source: e,
-            })?;
-            let err = |message: String| RtiError::Image {
-                file: file.clone(),
-                what: format!("plane_{j}.jpg"),
+                what: name.clone(),
                 message,
-            };
-            let img = crate::decode_jpeg_guarded(&bytes).map_err(err)?.to_rgb8();
+            })?;
+            if pw as usize != w || ph as usize != h {
+                return Err(RtiError::Image {
+                    file,
+                    what: name,
+                    message: format!("is {pw}×{ph}, info.json says {w}×{h}"),
+                });
+            }
+            planes.push((file, name, bytes));
+        }
+        let mut data = try_zeroed(n * nplanes, &info_path, "the texture")?;
+        for (j, (file, name, bytes)) in planes.into_iter().enumerate() {
+            let img = decode_checked(&bytes, image::ImageFormat::Jpeg, &file, &name, limits)?.into_rgb8();
+            drop(bytes);
             if img.width() as usize != w || img.height() as usize != h {
-                return Err(err(format!(
-                    "is {}×{}, info.json says {w}×{h}",
-                    img.width(),
-                    img.height()
-                )));
+                return Err(RtiError::Image {
+                    file,
+                    what: name,
+                    message: format!("is {}×{}, info.json says {w}×{h}", img.width(), img.height()),
+                });
             }
             let raw = img.into_raw();
             for c in 0..3 {

@@ -42,7 +42,7 @@ fn header_errors_name_the_problem() {
     assert!(e.to_string().contains("bias 3"), "{e}");
     // Huge sizes are refused before allocating.
     let e = err(b"PTM_1.2\nPTM_FORMAT_RGB\n65535\n65535\n1 1 1 1 1 1\n0 0 0 0 0 0\n");
-    assert!(matches!(e, RtiError::BadHeader { .. }), "{e}");
+    assert!(matches!(e, RtiError::TooLarge { .. }), "{e}");
     // Truncated data block.
     let full = small_lrgb();
     let e = err(&full[..full.len() - 1]);
