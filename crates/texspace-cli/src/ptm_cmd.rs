@@ -3,7 +3,7 @@
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use std::path::PathBuf;
-use texspace_rti::{fit_ptm, read_lp, Ptm, PtmColor, RelightableTexture};
+use texspace_rti::{fit_ptm, photograph_dimensions, read_lp_with, read_photographs, LpEntry, Ptm, PtmColor, RelightableTexture};
 
 /// `texspace ptm`.
 #[derive(Args, Debug)]
@@ -56,22 +56,32 @@ pub fn run(a: &PtmArgs) -> Result<()> {
     }
 }
 
+/// The notes on how a `.lp` named its photographs, on stderr.
+fn print_notes(entries: &[LpEntry]) {
+    for n in entries.iter().filter_map(|e| e.note.as_deref()) {
+        eprintln!("note: {n}");
+    }
+}
+
 fn info(path: &std::path::Path) -> Result<()> {
+    let limits = crate::relight::limits()?;
     let ext = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase());
     match ext.as_deref() {
         Some("lp") => {
-            let entries = read_lp(path).with_context(|| format!("{}", path.display()))?;
+            let entries = read_lp_with(path, &limits).with_context(|| format!("{}", path.display()))?;
+            print_notes(&entries);
             println!("file: {}", path.display());
             println!("format: light positions (.lp), {} photographs", entries.len());
             if let Some(e) = entries.first() {
-                if let Ok((w, h)) = image::image_dimensions(&e.image) {
-                    println!("size: {w}×{h} (first photograph)");
+                match photograph_dimensions(path, e, &limits) {
+                    Ok((w, h)) => println!("size: {w}×{h} (first photograph)"),
+                    Err(err) => eprintln!("note: first photograph: {err}"),
                 }
             }
             print_lights(&entries.iter().map(|e| e.light).collect::<Vec<_>>());
         }
         Some("ptm") => {
-            let p = Ptm::read(path).with_context(|| format!("{}", path.display()))?;
+            let p = Ptm::read_with(path, &limits).with_context(|| format!("{}", path.display()))?;
             println!("file: {}", path.display());
             println!("format: {} (PTM 1.2), {:?} colour model", p.format.name(), p.color);
             println!("size: {}×{}", p.width, p.height);
@@ -84,7 +94,7 @@ fn info(path: &std::path::Path) -> Result<()> {
             print_lights(&[]);
         }
         _ => {
-            let t = RelightableTexture::open(path).with_context(|| format!("{}", path.display()))?;
+            let t = RelightableTexture::open_with(path, &limits).with_context(|| format!("{}", path.display()))?;
             println!("file: {}", path.display());
             println!("format: relight/OpenLIME layout, {:?} basis ({} terms), {:?} colour model", t.basis(), t.basis().len(), t.color_model());
             println!("size: {}×{}", t.width(), t.height());
@@ -95,12 +105,10 @@ fn info(path: &std::path::Path) -> Result<()> {
 }
 
 fn fit(lp: &std::path::Path, out: &std::path::Path, color: PtmColor) -> Result<()> {
-    let entries = read_lp(lp).with_context(|| format!("{}", lp.display()))?;
-    let mut images = Vec::with_capacity(entries.len());
-    for e in &entries {
-        let img = image::open(&e.image).with_context(|| format!("photograph {}", e.image.display()))?;
-        images.push(img.to_rgb32f());
-    }
+    let limits = crate::relight::limits()?;
+    let entries = read_lp_with(lp, &limits).with_context(|| format!("{}", lp.display()))?;
+    print_notes(&entries);
+    let images = read_photographs(lp, &entries, &limits).with_context(|| format!("photographs of {}", lp.display()))?;
     let lights: Vec<[f32; 3]> = entries.iter().map(|e| e.light).collect();
     let ptm = fit_ptm(&lights, &images, color).with_context(|| format!("fitting {}", lp.display()))?;
     ptm.write(out).with_context(|| format!("writing {}", out.display()))?;

@@ -7,7 +7,17 @@ use clap::Args;
 use std::path::{Path, PathBuf};
 use texspace::{FrameOptions, Mode, NormalScale, Status};
 use texspace_render::{render, sheet, Camera, FrameSource, Light, Mesh, PhotoKey, PhotoSet, RenderOptions, Scene, Selection, Shader};
-use texspace_rti::RelightableTexture;
+use texspace_rti::{Limits, RelightableTexture};
+
+/// Default most `--turntable` frames (raise with `TEXSPACE_MAX_FRAMES`).
+pub const DEFAULT_MAX_FRAMES: usize = 3600;
+/// Most `--samples` per axis.
+pub const MAX_SAMPLES: u32 = 16;
+/// Largest coordinate magnitude rendered: the frames are computed in `f32`
+/// on texel-scaled texture coordinates, and beyond this their products of
+/// edge vectors leave its range (spot scaled to 3e9 already has degenerate
+/// triangles).
+pub const MAX_COORDINATE: f32 = 1e9;
 
 /// `texspace relight`.
 #[derive(Args, Debug)]
@@ -17,6 +27,11 @@ pub struct RelightArgs {
     /// aspect ratio in the z = 0 plane, normal +z, seen straight down by an
     /// orthographic camera (for flat RTI files).
     pub mesh: String,
+    /// glTF: apply the node transforms (world space), one copy of each mesh
+    /// per node instance, as `frames --world` does (default: each mesh once,
+    /// in its own local space).
+    #[arg(long)]
+    pub world: bool,
     /// The texture: a .ptm file, a relight/OpenLIME directory or its
     /// info.json, or a .lp photograph set (photograph selection).
     #[arg(long)]
@@ -28,7 +43,9 @@ pub struct RelightArgs {
     /// Position of a point light, world space.
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
     pub point_light: Option<[f32; 3]>,
-    /// Camera position x,y,z (default: framing the mesh; for `quad`, above it).
+    /// Camera position x,y,z (default: from the front, a little right and
+    /// above, at the distance that fits the whole mesh in the image with a
+    /// 5 % margin; for `quad`, above it).
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
     pub camera: Option<[f32; 3]>,
     /// Point the camera looks at (default: the centre of the mesh's bounds).
@@ -59,11 +76,12 @@ pub struct RelightArgs {
     /// The naive orthonormal tangent frame (TBN) instead of M, for comparison.
     #[arg(long)]
     pub orthonormal: bool,
-    /// Image size WxH (default: 640 on the long side; for `quad`, the
-    /// texture's size up to 1024).
+    /// Image size WxH (default: 640 on the long side, shaped like the
+    /// mesh's view (from 1:2 to 2:1); for `quad`, the texture's size up to
+    /// 1024).
     #[arg(long, value_parser = parse_size)]
     pub size: Option<(u32, u32)>,
-    /// Supersampling per axis.
+    /// Supersampling per axis (1..=16).
     #[arg(long, default_value_t = 2)]
     pub samples: u32,
     /// Photograph sets: nearest photograph or a blend of the nearest three.
@@ -74,7 +92,9 @@ pub struct RelightArgs {
     #[arg(long)]
     pub by_view: bool,
     /// Render N light azimuths (turning the light about the up axis, at its
-    /// elevation) into a labelled contact sheet at --out.
+    /// elevation) into a labelled contact sheet at --out (N at most 3600,
+    /// raise with TEXSPACE_MAX_FRAMES; all frames together at most
+    /// TEXSPACE_MAX_PIXELS pixels).
     #[arg(long)]
     pub turntable: Option<usize>,
     /// With --turntable: also write the frames as an animated GIF.
@@ -128,13 +148,23 @@ pub enum Texture {
     Photos(PhotoSet),
 }
 
+/// The input limits: `TEXSPACE_MAX_PIXELS` or the default.
+pub fn limits() -> Result<Limits> {
+    Limits::from_env().map_err(anyhow::Error::msg)
+}
+
 impl Texture {
-    pub fn open(path: &Path) -> Result<Texture> {
+    /// Opens a texture within `limits`; notes on how a `.lp` named its
+    /// photographs go to stderr.
+    pub fn open(path: &Path, limits: &Limits) -> Result<Texture> {
         if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("lp")) {
-            let set = PhotoSet::from_lp(path).map_err(anyhow::Error::msg).with_context(|| format!("photograph set {}", path.display()))?;
+            let (set, notes) = PhotoSet::from_lp_with(path, limits).map_err(anyhow::Error::msg).with_context(|| format!("photograph set {}", path.display()))?;
+            for n in notes {
+                eprintln!("note: {n}");
+            }
             return Ok(Texture::Photos(set));
         }
-        Ok(Texture::Rti(RelightableTexture::open(path).with_context(|| format!("texture {}", path.display()))?))
+        Ok(Texture::Rti(RelightableTexture::open_with(path, limits).with_context(|| format!("texture {}", path.display()))?))
     }
     pub fn shader(&self) -> &dyn Shader {
         match self {
@@ -150,15 +180,186 @@ impl Texture {
     }
 }
 
-/// Reads a mesh file into the renderer's mesh (V up).
-pub fn load_mesh(path: &Path) -> Result<Mesh> {
+/// Reads a mesh file into the renderer's mesh (V up); `world`: glTF node
+/// transforms applied (texspace_mesh's `ReadOptions::world`).
+pub fn load_mesh(path: &Path, world: bool) -> Result<Mesh> {
     let gltf = path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"));
-    let opts = texspace_mesh::ReadOptions { flip_v: gltf, ..Default::default() };
+    let opts = texspace_mesh::ReadOptions { flip_v: gltf, world, ..Default::default() };
     let m = texspace_mesh::read_mesh(path, &opts).with_context(|| format!("mesh {}", path.display()))?;
     if m.indices.is_empty() {
         bail!("mesh {}: no triangles", path.display());
     }
-    Ok(Mesh { positions: m.positions, uvs: m.uvs, indices: m.indices })
+    let mesh = Mesh { positions: m.positions, uvs: m.uvs, indices: m.indices };
+    check_coordinates(&mesh, path)?;
+    Ok(mesh)
+}
+
+/// Refuses positions that are not finite or too large to render (see
+/// [`MAX_COORDINATE`]), naming the first such vertex.
+fn check_coordinates(mesh: &Mesh, path: &Path) -> Result<()> {
+    for (i, p) in mesh.positions.iter().enumerate() {
+        if !p.iter().all(|c| c.is_finite()) {
+            bail!("mesh {}: vertex {i} is at {p:?}: coordinates must be finite", path.display());
+        }
+        if p.iter().any(|c| c.abs() > MAX_COORDINATE) {
+            bail!("mesh {}: vertex {i} is at {p:?}: coordinates too large to render (at most {MAX_COORDINATE:e} in magnitude; scale the mesh down)", path.display());
+        }
+    }
+    Ok(())
+}
+
+/// `TEXSPACE_MAX_FRAMES` or [`DEFAULT_MAX_FRAMES`].
+fn max_frames() -> Result<usize> {
+    match std::env::var("TEXSPACE_MAX_FRAMES") {
+        Err(_) => Ok(DEFAULT_MAX_FRAMES),
+        Ok(s) => match s.trim().parse::<usize>() {
+            Ok(n) if n > 0 => Ok(n),
+            _ => bail!("TEXSPACE_MAX_FRAMES={s:?}: expected a positive integer"),
+        },
+    }
+}
+
+/// A light direction given on the command line: finite and non-zero (the
+/// wording of `frames`).
+fn check_direction(what: &str, d: [f32; 3]) -> Result<()> {
+    if !d.iter().all(|c| c.is_finite()) || d.iter().all(|&c| c == 0.0) {
+        bail!("{what} is {:?}: a light direction must be finite and non-zero", d.map(f64::from));
+    }
+    Ok(())
+}
+
+/// The default view direction (unit, from the mesh towards the eye): from
+/// the front (+z), a little right and above (+y up) — or, when the mesh is
+/// clearly longer across that view than along it, the same turned 90° about
+/// the up axis (from +x), whichever fills more of a `aspect` image with the
+/// mesh's projected bounding box (the front wins unless the side fills 25 %
+/// more).
+fn default_view_direction(positions: &[[f32; 3]], upv: [f32; 3], aspect: f32) -> [f64; 3] {
+    let unit = |d: [f32; 3]| {
+        let l = len(d);
+        d.map(|c| (c / l) as f64)
+    };
+    let front = unit([0.45, 0.55, 1.0]);
+    let l = len(upv);
+    if !(l > 0.0 && l.is_finite()) {
+        return front;
+    }
+    let side = unit(rotate_about([0.45, 0.55, 1.0], upv.map(|c| c / l), std::f32::consts::FRAC_PI_2));
+    let fill = |d: [f64; 3]| -> f64 {
+        let (w, h) = projected_extent(positions, d, upv);
+        let frame_w = w.max(h * aspect as f64);
+        if frame_w > 0.0 {
+            w * h / (frame_w * frame_w / aspect as f64)
+        } else {
+            0.0
+        }
+    };
+    if fill(side) > 1.25 * fill(front) {
+        side
+    } else {
+        front
+    }
+}
+
+/// Width and height of the mesh's bounding box seen along `-d` (parallel
+/// projection, `upv` up).
+fn projected_extent(positions: &[[f32; 3]], d: [f64; 3], upv: [f32; 3]) -> (f64, f64) {
+    let u0 = upv.map(f64::from);
+    let cross = |a: [f64; 3], b: [f64; 3]| [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+    let r = cross(u0, d);
+    let u = cross(d, r);
+    let dot = |a: [f64; 3], p: &[f32; 3]| a[0] * p[0] as f64 + a[1] * p[1] as f64 + a[2] * p[2] as f64;
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for p in positions {
+        let (x, y) = (dot(r, p), dot(u, p));
+        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+    }
+    (x1 - x0, y1 - y0)
+}
+
+/// The default camera: looking along `-dir` (`dir`: unit, from the target
+/// towards the eye) at the mesh, placed so that every vertex is inside the
+/// view with a `margin` (fraction of the half-width) to spare. Returns
+/// `(eye, target, orthographic height)`. `target`: fixed by the user, else
+/// the centre of the mesh's projected extent.
+fn fit_camera(positions: &[[f32; 3]], dir: [f64; 3], upv: [f32; 3], fov_y: f32, aspect: f32, ortho: bool, target: Option<[f32; 3]>) -> ([f32; 3], [f32; 3], f32) {
+    const MARGIN: f64 = 0.05;
+    let cross = |a: [f64; 3], b: [f64; 3]| [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let unit = |a: [f64; 3]| {
+        let l = dot(a, a).sqrt();
+        a.map(|c| c / l)
+    };
+    let f = dir.map(|c| -c);
+    let mut r = cross(f, upv.map(f64::from));
+    if !(dot(r, r) > 1e-12) {
+        r = cross(f, [0.0, 0.0, 1.0]);
+    }
+    let r = unit(r);
+    let u = cross(r, f);
+    let (lo, hi) = positions.iter().fold(([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]), |(lo, hi), p| {
+        (std::array::from_fn(|k| lo[k].min(p[k] as f64)), std::array::from_fn(|k| hi[k].max(p[k] as f64)))
+    });
+    let centre: [f64; 3] = std::array::from_fn(|k| 0.5 * (lo[k] + hi[k]));
+    let coords = |c: [f64; 3], p: &[f32; 3]| {
+        let q = [p[0] as f64 - c[0], p[1] as f64 - c[1], p[2] as f64 - c[2]];
+        (dot(q, r), dot(q, u), dot(q, dir))
+    };
+    let extent = |c: [f64; 3]| {
+        positions.iter().fold([f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY], |e, p| {
+            let (x, y, _) = coords(c, p);
+            [e[0].min(x), e[1].max(x), e[2].min(y), e[3].max(y)]
+        })
+    };
+    let mut t = match target {
+        Some(t) => t.map(f64::from),
+        None => {
+            let e = extent(centre);
+            let (xm, ym) = (0.5 * (e[0] + e[1]), 0.5 * (e[2] + e[3]));
+            std::array::from_fn(|k| centre[k] + r[k] * xm + u[k] * ym)
+        }
+    };
+    // Perspective: near parts look larger; re-centre on the projected
+    // extent (a few fixed-point steps).
+    if !ortho && target.is_none() {
+        let ty = (0.5 * (fov_y as f64).to_radians()).tan();
+        let tx = ty * aspect as f64;
+        for _ in 0..4 {
+            let d = positions.iter().fold(0f64, |d, p| {
+                let (x, y, z) = coords(t, p);
+                d.max(z + x.abs() / tx).max(z + y.abs() / ty)
+            });
+            let e = positions.iter().fold([f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY], |e, p| {
+                let (x, y, z) = coords(t, p);
+                let w = (d - z).max(1e-9 * d);
+                [e[0].min(x / w), e[1].max(x / w), e[2].min(y / w), e[3].max(y / w)]
+            });
+            let (xm, ym) = (0.5 * (e[0] + e[1]) * d, 0.5 * (e[2] + e[3]) * d);
+            t = std::array::from_fn(|k| t[k] + r[k] * xm + u[k] * ym);
+        }
+    }
+    let radius = positions.iter().fold(0f64, |m, p| {
+        let (x, y, z) = coords(t, p);
+        m.max((x * x + y * y + z * z).sqrt())
+    });
+    let radius = if radius > 0.0 { radius } else { 1.0 };
+    let e = extent(t);
+    let half_w = e[0].abs().max(e[1].abs()).max(1e-9 * radius);
+    let half_h = e[2].abs().max(e[3].abs()).max(1e-9 * radius);
+    let (dist, height) = if ortho {
+        (2.0 * radius + 1.0 * radius, 2.0 * half_h.max(half_w / aspect as f64) * (1.0 + MARGIN))
+    } else {
+        let ty = (0.5 * (fov_y as f64).to_radians()).tan() * (1.0 - MARGIN);
+        let tx = ty * aspect as f64;
+        let d = positions.iter().fold(0f64, |d, p| {
+            let (x, y, z) = coords(t, p);
+            d.max(z + x.abs() / tx).max(z + y.abs() / ty)
+        });
+        // In front of every vertex, whatever the fit gave.
+        (d.max(positions.iter().fold(0f64, |m, p| m.max(coords(t, p).2)) + 1e-3 * radius), 0.0)
+    };
+    let eye = std::array::from_fn(|k| (t[k] + dir[k] * dist) as f32);
+    (eye, t.map(|c| c as f32), height as f32)
 }
 
 fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
@@ -187,47 +388,87 @@ pub fn run(a: &RelightArgs) -> Result<()> {
     if a.turntable == Some(0) {
         bail!("--turntable needs at least one frame");
     }
+    if let Some(n) = a.turntable {
+        let max = max_frames()?;
+        if n > max {
+            bail!("--turntable {n}: more than {max} frames (raise the limit with TEXSPACE_MAX_FRAMES)");
+        }
+    }
+    if !(a.fov > 0.0 && a.fov < 180.0) {
+        bail!("--fov must be in (0, 180) degrees, got {}", a.fov);
+    }
+    if !(1..=MAX_SAMPLES).contains(&a.samples) {
+        bail!("--samples must be 1..={MAX_SAMPLES}, got {}", a.samples);
+    }
+    if let Some(d) = a.light {
+        check_direction("--light", d)?;
+    }
+    let limits = limits()?;
     if a.gif.is_some() && a.turntable.is_none() {
         bail!("--gif needs --turntable N");
     }
-    let mut texture = Texture::open(&a.texture)?;
+    let mut texture = Texture::open(&a.texture, &limits)?;
     if let Texture::Photos(p) = &mut texture {
         p.selection = a.blend;
         p.key = if a.by_view { PhotoKey::View } else { PhotoKey::Light };
     }
     let (tw, th) = texture.size();
     let is_quad = a.mesh == "quad";
-    let mesh = if is_quad { Mesh::quad(tw as f32 / th as f32, 1.0) } else { load_mesh(Path::new(&a.mesh))? };
+    if is_quad && a.world {
+        bail!("--world applies to glTF meshes, not to the built-in quad");
+    }
+    let mesh = if is_quad { Mesh::quad(tw as f32 / th as f32, 1.0) } else { load_mesh(Path::new(&a.mesh), a.world)? };
 
     let (lo, hi) = mesh.bounds();
     let centre = [0, 1, 2].map(|k| 0.5 * (lo[k] + hi[k]));
     let radius = (0.5 * len(sub(hi, lo))).max(1e-6);
-    let target = a.target.unwrap_or(centre);
     let upv = a.up.unwrap_or([0.0, 1.0, 0.0]);
+    // The default view, when the camera is ours (its direction decides the
+    // default image shape).
+    let view_dir = (!is_quad && a.camera.is_none()).then(|| default_view_direction(&mesh.positions, upv, 4.0 / 3.0));
     let size = a.size.unwrap_or_else(|| {
         if is_quad {
             let k = (1024.0 / tw.max(th) as f32).min(1.0);
             (((tw as f32 * k).round() as u32).max(1), ((th as f32 * k).round() as u32).max(1))
         } else {
-            (640, 480)
+            // 640 on the long side, the mesh's projected aspect (within 1:2 .. 2:1).
+            let (w, h) = view_dir.map_or((4.0, 3.0), |d| projected_extent(&mesh.positions, d, upv));
+            let r = if w > 0.0 && h > 0.0 { (w / h).clamp(0.5, 2.0) } else { 4.0 / 3.0 };
+            if r >= 1.0 {
+                (640, ((640.0 / r).round() as u32).max(1))
+            } else {
+                (((640.0 * r).round() as u32).max(1), 640)
+            }
         }
     });
+    // Everything the outputs will hold, before rendering.
+    let frames = a.turntable.unwrap_or(1) as u64;
+    let held = (size.0 as u64 * size.1 as u64).saturating_mul((a.samples as u64).pow(2)).max((size.0 as u64 * size.1 as u64).saturating_mul(frames));
+    if held > limits.max_pixels {
+        bail!(
+            "{}×{} pixels{}{} is {held} pixels, more than the limit of {} (raise it with TEXSPACE_MAX_PIXELS)",
+            size.0,
+            size.1,
+            if a.samples > 1 { format!(" × {}² samples", a.samples) } else { String::new() },
+            if frames > 1 { format!(" (or × {frames} frames)") } else { String::new() },
+            limits.max_pixels
+        );
+    }
     let aspect = size.0 as f32 / size.1 as f32;
     let use_ortho = a.ortho || (is_quad && a.camera.is_none());
-    let eye = a.camera.unwrap_or_else(|| {
-        if is_quad {
-            return [target[0], target[1], target[2] + 4.0 * radius];
+    let (eye, target, fitted_height) = match a.camera {
+        Some(eye) => (eye, a.target.unwrap_or(centre), 2.0 * radius),
+        None if is_quad => {
+            let t = a.target.unwrap_or(centre);
+            ([t[0], t[1], t[2] + 4.0 * radius], t, (hi[1] - lo[1]).max((hi[0] - lo[0]) / aspect))
         }
-        // From the front (+z), a little right and above (+y up).
-        let d = [0.45f32, 0.55, 1.0];
-        let dl = len(d);
-        let half = 0.5 * a.fov.to_radians();
-        let dist = if use_ortho { 4.0 * radius } else { 1.1 * radius / half.sin().min((half.tan() * aspect).atan().sin()) };
-        [0, 1, 2].map(|k| target[k] + d[k] / dl * dist)
-    });
+        None => {
+            let d = view_dir.unwrap_or_else(|| default_view_direction(&mesh.positions, upv, aspect));
+            fit_camera(&mesh.positions, d, upv, a.fov, aspect, use_ortho, a.target)
+        }
+    };
     let camera = if use_ortho {
-        let h = if is_quad && a.camera.is_none() { (hi[1] - lo[1]).max((hi[0] - lo[0]) / aspect) } else { 2.0 * radius };
-        Camera::orthographic(eye, target, upv, h)
+        Camera::orthographic(eye, target, upv, fitted_height)
     } else {
         Camera::perspective(eye, target, upv, a.fov)
     };
@@ -248,7 +489,7 @@ pub fn run(a: &RelightArgs) -> Result<()> {
         (None, true) => FrameSource::Orthonormal,
         (None, false) => FrameSource::PerTriangle,
     };
-    let opts = RenderOptions { frame, frames, samples: a.samples.max(1), background: [0.08, 0.08, 0.09], cull_back_faces: false, threads: a.threads };
+    let opts = RenderOptions { frame, frames, samples: a.samples, background: [0.08, 0.08, 0.09], cull_back_faces: false, threads: a.threads };
     // The turntable's axis: +z for the quad (its normal), else the camera's up.
     let axis = if is_quad { [0.0, 0.0, 1.0] } else { let l = len(upv); upv.map(|c| c / l) };
     let base = match (a.light, a.point_light) {

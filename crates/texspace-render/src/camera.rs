@@ -75,6 +75,14 @@ impl Camera {
     }
 
     pub(crate) fn check(&self) -> Result<(), String> {
+        if !self.eye.iter().chain(&self.target).chain(&self.up).all(|c| c.is_finite()) {
+            return Err(format!("camera: eye {:?}, target {:?} and up {:?} must be finite", self.eye, self.target, self.up));
+        }
+        if let Projection::Perspective { fov_y_degrees: f } = self.projection {
+            if !(f > 0.0 && f < 180.0) {
+                return Err(format!("camera: field of view must be in (0, 180) degrees, got {f}"));
+            }
+        }
         let (r, _, b) = self.axes();
         if dot(r, r) == 0.0 || dot(b, b) == 0.0 {
             return Err("camera: eye equals target, or up is parallel to the view direction".into());

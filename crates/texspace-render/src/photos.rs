@@ -63,25 +63,39 @@ impl PhotoSet {
         }
         let mut dirs = Vec::with_capacity(directions.len());
         for (j, d) in directions.iter().enumerate() {
-            let l = dot32(*d, *d).sqrt();
-            if !(l > 0.0 && l.is_finite()) {
-                return Err(format!("photograph {j}: direction {d:?} is zero or not finite"));
+            if !d.iter().all(|c| c.is_finite()) {
+                return Err(format!("photograph {j}: direction {d:?} is not finite"));
             }
-            dirs.push(d.map(|c| c / l));
+            // The largest component divided out first: no overflow at 1e38.
+            let m = d.iter().fold(0f32, |m, c| m.max(c.abs()));
+            if m == 0.0 {
+                return Err(format!("photograph {j}: zero light direction"));
+            }
+            let s = d.map(|c| c as f64 / m as f64);
+            let l = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt();
+            dirs.push(s.map(|c| (c / l) as f32));
         }
         Ok(PhotoSet { photos, directions: dirs, selection: Selection::Nearest, key: PhotoKey::Light })
     }
 
-    /// Reads a `.lp` file and its photographs (PNG or JPEG).
+    /// Reads a `.lp` file and its photographs (PNG or JPEG) within
+    /// [`texspace_rti::Limits::from_env`].
     pub fn from_lp(lp: impl AsRef<Path>) -> Result<PhotoSet, String> {
+        let limits = texspace_rti::Limits::from_env()?;
+        PhotoSet::from_lp_with(lp, &limits).map(|(set, _)| set)
+    }
+
+    /// Reads a `.lp` file and its photographs within `limits`
+    /// ([`texspace_rti::read_lp_with`], [`texspace_rti::read_photographs`]:
+    /// photographs only inside the `.lp`'s folder, regular files, sizes
+    /// checked before decoding). Also returns the notes on how listed paths
+    /// were resolved (absolute paths of another machine, by file name).
+    pub fn from_lp_with(lp: impl AsRef<Path>, limits: &texspace_rti::Limits) -> Result<(PhotoSet, Vec<String>), String> {
         let lp = lp.as_ref();
-        let entries = texspace_rti::read_lp(lp).map_err(|e| e.to_string())?;
-        let mut photos = Vec::with_capacity(entries.len());
-        for e in &entries {
-            let img = image::open(&e.image).map_err(|err| format!("{}: {err}", e.image.display()))?;
-            photos.push(img.to_rgb32f());
-        }
-        PhotoSet::new(photos, entries.iter().map(|e| e.light).collect())
+        let entries = texspace_rti::read_lp_with(lp, limits).map_err(|e| e.to_string())?;
+        let photos = texspace_rti::read_photographs(lp, &entries, limits).map_err(|e| e.to_string())?;
+        let notes = entries.iter().filter_map(|e| e.note.clone()).collect();
+        Ok((PhotoSet::new(photos, entries.iter().map(|e| e.light).collect())?, notes))
     }
 
     /// Number of photographs.
