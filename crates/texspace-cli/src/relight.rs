@@ -54,8 +54,8 @@ pub struct RelightArgs {
     /// Camera up direction (default 0,1,0; for `quad` 0,1,0 too).
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
     pub up: Option<[f32; 3]>,
-    /// Vertical field of view in degrees (perspective).
-    #[arg(long, default_value_t = 40.0)]
+    /// Vertical field of view in degrees (perspective), in (0, 180).
+    #[arg(long, default_value_t = 40.0, allow_hyphen_values = true)]
     pub fov: f32,
     /// Orthographic camera covering the mesh (default for `quad`).
     #[arg(long)]

@@ -208,7 +208,11 @@ pub(crate) fn resolve_reference(referrer: &Path, name: &str, limits: &Limits) ->
         }
     };
     if !canon.starts_with(&canon_dir) || canon == canon_dir {
-        return Err(outside());
+        return Err(refuse(format!(
+            "names {name:?}, which resolves to {}, outside its folder {}: refused",
+            canon.display(),
+            dir.display()
+        )));
     }
     let meta = std::fs::metadata(&canon).map_err(|e| RtiError::Io { file: joined.clone(), source: e })?;
     if !meta.is_file() {
