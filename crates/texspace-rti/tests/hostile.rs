@@ -76,14 +76,22 @@ fn rgb_jpeg(w: u32, h: u32) -> Vec<u8> {
 
 /// A relight PTM/LRGB layout (`info.json` + three planes) of `w × h`
 /// declared, with planes of `pw × ph`.
-fn relight_dir(dir: &Path, (w, h): (u32, u32), (pw, ph): (u32, u32)) {
+fn relight_dir(dir: &Path, size: (u32, u32), plane: (u32, u32)) {
+    relight_layout(dir, size, plane, "lrgb", 9);
+}
+
+/// A relight PTM layout, `colorspace` `lrgb` (9 planes) or `rgb` (18).
+fn relight_layout(dir: &Path, (w, h): (u32, u32), (pw, ph): (u32, u32), colorspace: &str, nplanes: usize) {
     std::fs::create_dir_all(dir).unwrap();
+    let list = |v: &str| vec![v; nplanes].join(",");
     let info = format!(
-        r#"{{"width": {w}, "height": {h}, "format": "jpg", "type": "ptm", "colorspace": "lrgb", "nplanes": 9,
-           "materials": [{{"scale": [1,1,1,1,1,1,1,1,1], "bias": [0,0,0,0,0,0,0,0,0]}}]}}"#
+        r#"{{"width": {w}, "height": {h}, "format": "jpg", "type": "ptm", "colorspace": "{colorspace}", "nplanes": {nplanes},
+           "materials": [{{"scale": [{}], "bias": [{}]}}]}}"#,
+        list("1"),
+        list("0")
     );
     std::fs::write(dir.join("info.json"), info).unwrap();
-    for j in 0..3 {
+    for j in 0..nplanes / 3 {
         std::fs::write(dir.join(format!("plane_{j}.jpg")), rgb_jpeg(pw, ph)).unwrap();
     }
 }
@@ -342,8 +350,9 @@ fn child_ok(out: std::process::Output) -> String {
 #[test]
 fn relight_dir_declaring_16384_squared_under_4gib() {
     const NAME: &str = "relight_dir_declaring_16384_squared_under_4gib";
-    // Default limit, and the limit raised to 16384² (the planes' headers
-    // then refuse it, before the 4.8 GB texture is allocated).
+    // An RGB layout: 18 planes of 16384², 4.8 GB. Default limit, and the
+    // limit raised to 16384² (the planes' headers then refuse it, before
+    // the texture is allocated).
     for env in [&[][..], &[("TEXSPACE_MAX_PIXELS", "268435456")][..]] {
         if let Some(out) = under_4gib(NAME, env) {
             let text = child_ok(out);
@@ -355,7 +364,7 @@ fn relight_dir_declaring_16384_squared_under_4gib() {
             continue;
         }
         let d: PathBuf = common::scratch_dir("relight-16384");
-        relight_dir(&d, (16384, 16384), (16, 16));
+        relight_layout(&d, (16384, 16384), (16, 16), "rgb", 18);
         let e = RelightableTexture::open(&d).unwrap_err();
         println!("CHILD-OK: {e}");
         return;
