@@ -9,6 +9,7 @@ mod plot;
 mod procedural;
 mod ptm_cmd;
 mod relight;
+mod relight_camera;
 mod stats;
 
 use clap::{Parser, Subcommand};
