@@ -277,3 +277,25 @@ fn the_default_camera_frames_a_real_mesh() {
         assert!(border.into_iter().all(|(x, y)| img.get_pixel(x, y).0 == bg), "{mesh}: the mesh touches the border");
     }
 }
+
+#[test]
+fn a_render_too_large_for_memory_is_an_error_not_an_abort() {
+    // 8192² samples is within the default pixel limit but needs about
+    // 3 GB; under `ulimit -v 1.5 GiB` the allocation fails.
+    let d = tempfile::tempdir().unwrap();
+    let ptm = d.path().join("t.ptm");
+    half_white_ptm(&ptm);
+    let out = d.path().join("o.png");
+    let o = Command::new("sh")
+        .arg("-c")
+        .arg("ulimit -v 1572864 && exec \"$0\" \"$@\"")
+        .arg(env!("CARGO_BIN_EXE_texspace"))
+        .args(["relight", "quad", "--texture", s(&ptm), "--size", "8192x8192", "--samples", "1", "--threads", "2", "--out", s(&out)])
+        .env_remove("TEXSPACE_MAX_PIXELS")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{:?}\n{err}", o.status);
+    assert!(err.contains("cannot allocate") && err.contains("out of memory"), "{err}");
+    assert!(!out.exists());
+}

@@ -303,6 +303,17 @@ impl fmt::Display for RenderError {
 
 impl std::error::Error for RenderError {}
 
+/// `n` copies of `value`, or an error (not an abort) when the memory
+/// cannot be had.
+pub(crate) fn try_filled<T: Clone>(n: usize, value: T, what: &str) -> Result<Vec<T>, RenderError> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(n).map_err(|_| {
+        RenderError::Invalid(format!("cannot allocate {} bytes for {what} (out of memory)", n as u128 * std::mem::size_of::<T>() as u128))
+    })?;
+    v.resize(n, value);
+    Ok(v)
+}
+
 /// Gram–Schmidt of a frame's rows: `T̂`, `B̂ ⟂ T̂`, `N̂`; rows that vanish
 /// fall back to the identity's.
 fn orthonormal(m: &[[f32; 3]; 3]) -> [[f32; 3]; 3] {
@@ -379,7 +390,7 @@ fn render_in_pool(scene: &Scene, width: u32, height: u32, opts: &RenderOptions) 
     }
     let (frames, status) = triangle_frames(mesh, scene.shader.texel_grid(), opts)?;
     let pieces = raster::setup(&scene.camera, &mesh.positions, &mesh.indices, sw, sh, opts.cull_back_faces);
-    let samples = raster::rasterize(&pieces, sw, sh);
+    let samples = raster::rasterize(&pieces, sw, sh)?;
 
     let shade = |s: &raster::Sample| -> Option<([f32; 3], f32)> {
         if s.tri == u32::MAX {
@@ -406,9 +417,9 @@ fn render_in_pool(scene: &Scene, width: u32, height: u32, opts: &RenderOptions) 
     };
 
     let n = width as usize * height as usize;
-    let mut color = vec![[0f32; 3]; n];
-    let mut coverage = vec![0f32; n];
-    let mut light_w = vec![0f32; n];
+    let mut color = try_filled(n, [0f32; 3], "the image")?;
+    let mut coverage = try_filled(n, 0f32, "the coverage")?;
+    let mut light_w = try_filled(n, 0f32, "the light elevations")?;
     let inv = 1.0 / (k * k) as f32;
     color
         .par_chunks_mut(width as usize)

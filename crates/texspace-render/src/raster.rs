@@ -158,8 +158,8 @@ fn edge(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> f64 {
 }
 
 /// Rasterizes all pieces into a `width × height` sample buffer.
-pub(crate) fn rasterize(pieces: &[Vec<Piece>], width: usize, height: usize) -> Vec<Sample> {
-    let mut buf = vec![Sample::EMPTY; width * height];
+pub(crate) fn rasterize(pieces: &[Vec<Piece>], width: usize, height: usize) -> Result<Vec<Sample>, crate::RenderError> {
+    let mut buf = crate::try_filled(width * height, Sample::EMPTY, "the sample buffer")?;
     let flat: Vec<&Piece> = pieces.iter().flatten().filter(|p| p.ymax >= p.ymin && p.ymax < height).collect();
     buf.par_chunks_mut(width * BAND).enumerate().for_each(|(band, rows)| {
         let y0 = band * BAND;
@@ -171,7 +171,7 @@ pub(crate) fn rasterize(pieces: &[Vec<Piece>], width: usize, height: usize) -> V
             draw(p, rows, width, y0, y1);
         }
     });
-    buf
+    Ok(buf)
 }
 
 fn draw(p: &Piece, rows: &mut [Sample], width: usize, y0: usize, y1: usize) {
