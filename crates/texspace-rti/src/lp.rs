@@ -110,10 +110,7 @@ pub fn read_lp_with(path: impl AsRef<Path>, limits: &Limits) -> Result<Vec<LpEnt
             let tok = parts.next().ok_or_else(|| bad(ln, "expected `image_path lx ly lz`".into()))?;
             nums[k] = match tok.parse::<f32>() {
                 Ok(v) if v.is_finite() => v,
-                _ => {
-                    let t: String = tok.chars().take(32).collect();
-                    return Err(bad(ln, format!("{t:?} is not a finite number")));
-                }
+                _ => return Err(bad(ln, format!("{} is not a finite number", describe_found(tok.as_bytes())))),
             };
         }
         let listed = parts.next().map(str::trim).unwrap_or("");

@@ -78,7 +78,7 @@ fn fuzz(reader: &str, mut one: impl FnMut(&mut Rng, usize) -> Result<(), String>
         let took = start.elapsed();
         let largest = LARGEST.with(|m| m.get());
         match r {
-            Err(_) => panic!("{reader}: input {n} (seed {seed}) panicked"),
+            Err(_) => panic!("{reader}: input {n} (seed {seed}) panicked; again: TEXSPACE_FUZZ_SEED={seed} TEXSPACE_FUZZ_ITERS={}", n + 1),
             Ok(res) => ok += res.is_ok() as u64,
         }
         assert!(took < Duration::from_secs(10), "{reader}: input {n} (seed {seed}) took {took:?}");
