@@ -36,6 +36,5 @@ pub use error::{Result, RtiError};
 pub use fit::{fit_ptm, fit_ptm_from_lp, PtmSolver};
 pub use lp::{photograph_dimensions, read_lp, read_lp_with, read_photographs, LpEntry};
 pub use ptm::{Ptm, PtmColor, PtmFormat, PtmJpegHeader};
-pub use untrusted::{Limits, DEFAULT_MAX_PIXELS};
 pub use texture::{hsh_weights, ptm_light_from_lu_lv, Basis, ColorModel, RelightableTexture};
-
+pub use untrusted::{Limits, DEFAULT_MAX_PIXELS};

@@ -5,7 +5,10 @@ use std::path::{Component, Path, PathBuf};
 use image::Rgb32FImage;
 
 use crate::error::{Result, RtiError};
-use crate::untrusted::{decode_checked, describe_found, image_dimensions, read_bounded, read_reference, resolve_reference, Limits};
+use crate::untrusted::{
+    decode_checked, describe_found, image_dimensions, read_bounded, read_reference,
+    resolve_reference, Limits,
+};
 
 /// Largest image count a `.lp` may declare.
 const MAX_LP_COUNT: usize = 1_000_000;
@@ -31,7 +34,9 @@ pub struct LpEntry {
 /// `C:/x`, `\\server\x`).
 fn is_absolute_anywhere(s: &str) -> bool {
     let b = s.as_bytes();
-    s.starts_with('/') || s.starts_with('\\') || (b.len() >= 2 && b[0].is_ascii_alphabetic() && b[1] == b':')
+    s.starts_with('/')
+        || s.starts_with('\\')
+        || (b.len() >= 2 && b[0].is_ascii_alphabetic() && b[1] == b':')
 }
 
 /// `v / |v|` computed without overflow or underflow (the largest component
@@ -69,11 +74,18 @@ pub fn read_lp(path: impl AsRef<Path>) -> Result<Vec<LpEntry>> {
 /// `path`: the `.lp` file, at most 64 MiB (and `limits.max_file_bytes`).
 pub fn read_lp_with(path: impl AsRef<Path>, limits: &Limits) -> Result<Vec<LpEntry>> {
     let path = path.as_ref();
-    let lp_limits = Limits { max_file_bytes: limits.max_file_bytes.min(64 << 20), ..*limits };
+    let lp_limits = Limits {
+        max_file_bytes: limits.max_file_bytes.min(64 << 20),
+        ..*limits
+    };
     let bytes = read_bounded(path, &lp_limits)?;
     let text = String::from_utf8_lossy(&bytes);
     let base = path.parent().unwrap_or(Path::new(""));
-    let bad = |line: usize, message: String| RtiError::LpLine { file: path.to_path_buf(), line, message };
+    let bad = |line: usize, message: String| RtiError::LpLine {
+        file: path.to_path_buf(),
+        line,
+        message,
+    };
     let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim()));
     let (ln, first) = lines
         .by_ref()
@@ -81,15 +93,19 @@ pub fn read_lp_with(path: impl AsRef<Path>, limits: &Limits) -> Result<Vec<LpEnt
         .ok_or_else(|| bad(1, "empty file (expected the image count)".into()))?;
     let count: usize = first.parse().map_err(|_| {
         let raw = &bytes[..bytes.len().min(64)];
-        let shown = if first.len() <= 64 && first.chars().all(|c| !c.is_control() && c != '\u{fffd}') {
-            format!("{first:?}")
-        } else {
-            describe_found(raw)
-        };
+        let shown =
+            if first.len() <= 64 && first.chars().all(|c| !c.is_control() && c != '\u{fffd}') {
+                format!("{first:?}")
+            } else {
+                describe_found(raw)
+            };
         bad(ln, format!("{shown} is not an image count"))
     })?;
     if count > MAX_LP_COUNT {
-        return Err(bad(ln, format!("image count {count} is implausible (at most {MAX_LP_COUNT})")));
+        return Err(bad(
+            ln,
+            format!("image count {count} is implausible (at most {MAX_LP_COUNT})"),
+        ));
     }
     let mut out = Vec::with_capacity(count.min(4096));
     let mut last = ln;
@@ -107,17 +123,25 @@ pub fn read_lp_with(path: impl AsRef<Path>, limits: &Limits) -> Result<Vec<LpEnt
         let mut parts = line.rsplitn(4, char::is_whitespace);
         let mut nums = [0f32; 3];
         for k in (0..3).rev() {
-            let tok = parts.next().ok_or_else(|| bad(ln, "expected `image_path lx ly lz`".into()))?;
+            let tok = parts
+                .next()
+                .ok_or_else(|| bad(ln, "expected `image_path lx ly lz`".into()))?;
             nums[k] = match tok.parse::<f32>() {
                 Ok(v) if v.is_finite() => v,
-                _ => return Err(bad(ln, format!("{} is not a finite number", describe_found(tok.as_bytes())))),
+                _ => {
+                    return Err(bad(
+                        ln,
+                        format!("{} is not a finite number", describe_found(tok.as_bytes())),
+                    ))
+                }
             };
         }
         let listed = parts.next().map(str::trim).unwrap_or("");
         if listed.is_empty() {
             return Err(bad(ln, "missing image path".into()));
         }
-        let light = normalise_safely(nums).ok_or_else(|| bad(ln, "zero light direction (0, 0, 0)".into()))?;
+        let light = normalise_safely(nums)
+            .ok_or_else(|| bad(ln, "zero light direction (0, 0, 0)".into()))?;
         let (name, note) = if is_absolute_anywhere(listed) {
             let file = listed.rsplit(['/', '\\']).next().unwrap_or("");
             if file.is_empty() || file == "." || file == ".." {
@@ -147,10 +171,18 @@ pub fn read_lp_with(path: impl AsRef<Path>, limits: &Limits) -> Result<Vec<LpEnt
             }
             (rel, None)
         };
-        out.push(LpEntry { image: base.join(&name), name, light, note });
+        out.push(LpEntry {
+            image: base.join(&name),
+            name,
+            light,
+            note,
+        });
     }
     if out.len() < count {
-        return Err(bad(last + 1, format!("file ends after {} of {count} entries", out.len())));
+        return Err(bad(
+            last + 1,
+            format!("file ends after {} of {count} entries", out.len()),
+        ));
     }
     Ok(out)
 }
@@ -168,7 +200,11 @@ pub fn photograph_dimensions(lp: &Path, entry: &LpEntry, limits: &Limits) -> Res
     })
 }
 
-fn photograph_bytes(lp: &Path, entry: &LpEntry, limits: &Limits) -> Result<(Vec<u8>, image::ImageFormat)> {
+fn photograph_bytes(
+    lp: &Path,
+    entry: &LpEntry,
+    limits: &Limits,
+) -> Result<(Vec<u8>, image::ImageFormat)> {
     let canon = resolve_reference(lp, &entry.name, limits)?;
     let bytes = read_reference(&canon, &entry.image, limits)?;
     let format = image::guess_format(&bytes)
@@ -177,7 +213,10 @@ fn photograph_bytes(lp: &Path, entry: &LpEntry, limits: &Limits) -> Result<(Vec<
         .ok_or_else(|| RtiError::Image {
             file: entry.image.clone(),
             what: "photograph".into(),
-            message: format!("not an image this build reads (PNG, JPEG): starts with {}", describe_found(&bytes[..bytes.len().min(16)])),
+            message: format!(
+                "not an image this build reads (PNG, JPEG): starts with {}",
+                describe_found(&bytes[..bytes.len().min(16)])
+            ),
         })?;
     Ok((bytes, format))
 }
@@ -192,12 +231,20 @@ fn photograph_bytes(lp: &Path, entry: &LpEntry, limits: &Limits) -> Result<(Vec<
 /// before decoding anything).
 ///
 /// `lp`: the `.lp` file the entries came from ([`read_lp_with`]).
-pub fn read_photographs(lp: &Path, entries: &[LpEntry], limits: &Limits) -> Result<Vec<Rgb32FImage>> {
+pub fn read_photographs(
+    lp: &Path,
+    entries: &[LpEntry],
+    limits: &Limits,
+) -> Result<Vec<Rgb32FImage>> {
     let mut out: Vec<Rgb32FImage> = Vec::new();
     let mut size = None;
     for (j, e) in entries.iter().enumerate() {
         let (bytes, format) = photograph_bytes(lp, e, limits)?;
-        let img_err = |message: String| RtiError::Image { file: e.image.clone(), what: "photograph".into(), message };
+        let img_err = |message: String| RtiError::Image {
+            file: e.image.clone(),
+            what: "photograph".into(),
+            message,
+        };
         let (w, h) = image_dimensions(&bytes, format).map_err(img_err)?;
         match size {
             None => {
@@ -213,14 +260,17 @@ pub fn read_photographs(lp: &Path, entries: &[LpEntry], limits: &Limits) -> Resu
                         ),
                     });
                 }
-                out.try_reserve_exact(entries.len()).map_err(|_| RtiError::TooLarge {
-                    file: lp.to_path_buf(),
-                    message: "cannot allocate the photograph list (out of memory)".into(),
-                })?;
+                out.try_reserve_exact(entries.len())
+                    .map_err(|_| RtiError::TooLarge {
+                        file: lp.to_path_buf(),
+                        message: "cannot allocate the photograph list (out of memory)".into(),
+                    })?;
                 size = Some((w, h));
             }
             Some((w0, h0)) if (w, h) != (w0, h0) => {
-                return Err(img_err(format!("photograph {j} is {w}×{h}, photograph 0 is {w0}×{h0}")));
+                return Err(img_err(format!(
+                    "photograph {j} is {w}×{h}, photograph 0 is {w0}×{h0}"
+                )));
             }
             Some(_) => {}
         }

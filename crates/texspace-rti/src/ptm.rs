@@ -245,14 +245,21 @@ impl Ptm {
             if magic.starts_with("PTM_1.") {
                 return Err(RtiError::Unsupported {
                     file: file.clone(),
-                    what: format!("version {} (only PTM_1.2 is read)", describe_found(magic_bytes)),
+                    what: format!(
+                        "version {} (only PTM_1.2 is read)",
+                        describe_found(magic_bytes)
+                    ),
                 });
             }
             let text = magic_bytes.iter().all(|b| b.is_ascii_graphic());
             return Err(RtiError::BadMagic {
                 file: file.clone(),
                 expected: "PTM_1.2",
-                found: describe_found(if text { magic_bytes } else { &bytes[..bytes.len().min(64)] }),
+                found: describe_found(if text {
+                    magic_bytes
+                } else {
+                    &bytes[..bytes.len().min(64)]
+                }),
             });
         }
         let fmt_bytes = h.token_bytes("format string")?;
@@ -374,9 +381,16 @@ impl Ptm {
                     side_info_sizes,
                 };
                 let color = format.color();
-                let mut coefficients =
-                    try_zeroed(n * if color == PtmColor::Rgb { 18 } else { 6 }, &file, "the coefficients")?;
-                let mut rgb = try_zeroed(if color == PtmColor::Lrgb { n * 3 } else { 0 }, &file, "the colours")?;
+                let mut coefficients = try_zeroed(
+                    n * if color == PtmColor::Rgb { 18 } else { 6 },
+                    &file,
+                    "the coefficients",
+                )?;
+                let mut rgb = try_zeroed(
+                    if color == PtmColor::Lrgb { n * 3 } else { 0 },
+                    &file,
+                    "the colours",
+                )?;
                 decode_jpeg_planes(
                     &bytes[h.pos..],
                     &header,
@@ -550,7 +564,10 @@ impl<'a> Header<'a> {
         let t = self.token(what)?;
         match t.parse::<f32>() {
             Ok(v) if v.is_finite() => Ok(v),
-            _ => Err(self.bad(format!("{what}: {} is not a finite number", describe_found(t.as_bytes())))),
+            _ => Err(self.bad(format!(
+                "{what}: {} is not a finite number",
+                describe_found(t.as_bytes())
+            ))),
         }
     }
 
@@ -562,14 +579,21 @@ impl<'a> Header<'a> {
         // Tolerate integral values written as floats ("160.0").
         match t.parse::<f64>() {
             Ok(v) if v.fract() == 0.0 && v.abs() <= i32::MAX as f64 => Ok(v as i32),
-            _ => Err(self.bad(format!("{what}: {} is not an integer", describe_found(t.as_bytes())))),
+            _ => Err(self.bad(format!(
+                "{what}: {} is not an integer",
+                describe_found(t.as_bytes())
+            ))),
         }
     }
 
     fn uint(&mut self, what: &str) -> Result<u64> {
         let t = self.token(what)?;
-        t.parse::<u64>()
-            .map_err(|_| self.bad(format!("{what}: {} is not a non-negative integer", describe_found(t.as_bytes()))))
+        t.parse::<u64>().map_err(|_| {
+            self.bad(format!(
+                "{what}: {} is not a non-negative integer",
+                describe_found(t.as_bytes())
+            ))
+        })
     }
 
     fn ints(&mut self, what: &str, n: usize) -> Result<Vec<i32>> {
@@ -749,7 +773,8 @@ pub(crate) fn decode_gray_jpeg(
         what: what.clone(),
         message,
     };
-    let (dw, dh) = crate::untrusted::image_dimensions(stream, image::ImageFormat::Jpeg).map_err(err)?;
+    let (dw, dh) =
+        crate::untrusted::image_dimensions(stream, image::ImageFormat::Jpeg).map_err(err)?;
     if dw as usize != w || dh as usize != h {
         return Err(err(format!("is {dw}×{dh}, header says {w}×{h}")));
     }

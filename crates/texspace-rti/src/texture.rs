@@ -6,7 +6,9 @@ use image::RgbImage;
 
 use crate::error::{Result, RtiError};
 use crate::ptm::{Ptm, PtmColor};
-use crate::untrusted::{decode_checked, image_dimensions, read_reference, resolve_reference, try_zeroed, Limits};
+use crate::untrusted::{
+    decode_checked, image_dimensions, read_reference, resolve_reference, try_zeroed, Limits,
+};
 
 /// The light-dependent basis a texture's coefficients multiply.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -185,10 +187,12 @@ impl RelightableTexture {
         let data = match ptm.color {
             PtmColor::Rgb => {
                 let mut d = try_zeroed(0, Path::new("<memory>"), "")?;
-                d.try_reserve_exact(ptm.coefficients.len()).map_err(|_| RtiError::TooLarge {
-                    file: "<memory>".into(),
-                    message: "cannot allocate a copy of the coefficients (out of memory)".into(),
-                })?;
+                d.try_reserve_exact(ptm.coefficients.len())
+                    .map_err(|_| RtiError::TooLarge {
+                        file: "<memory>".into(),
+                        message: "cannot allocate a copy of the coefficients (out of memory)"
+                            .into(),
+                    })?;
                 d.extend_from_slice(&ptm.coefficients);
                 d
             }
@@ -218,7 +222,10 @@ impl RelightableTexture {
         let mut d = try_zeroed(0, Path::new("<memory>"), "")?;
         d.try_reserve_exact(n * 9).map_err(|_| RtiError::TooLarge {
             file: "<memory>".into(),
-            message: format!("cannot allocate {} bytes for the texture (out of memory)", n * 9),
+            message: format!(
+                "cannot allocate {} bytes for the texture (out of memory)",
+                n * 9
+            ),
         })?;
         for t in 0..n {
             d.extend_from_slice(&ptm.coefficients[t * 6..t * 6 + 6]);
@@ -322,10 +329,18 @@ impl RelightableTexture {
     pub fn open_relight_dir_with(dir: impl AsRef<Path>, limits: &Limits) -> Result<Self> {
         let dir = dir.as_ref();
         let info_path = dir.join("info.json");
-        let info_limits = Limits { max_file_bytes: limits.max_file_bytes.min(64 << 20), ..*limits };
+        let info_limits = Limits {
+            max_file_bytes: limits.max_file_bytes.min(64 << 20),
+            ..*limits
+        };
         let text = crate::untrusted::read_bounded(&info_path, &info_limits)?;
         let info = RelightInfo::parse(&text, &info_path)?;
-        limits.check_pixels(&info_path, "the texture", info.width as u64, info.height as u64)?;
+        limits.check_pixels(
+            &info_path,
+            "the texture",
+            info.width as u64,
+            info.height as u64,
+        )?;
         let nb = info.basis.len();
         let nplanes = info.nplanes;
         // For each file plane p, its canonical plane index.
@@ -369,11 +384,14 @@ impl RelightableTexture {
             let canon = resolve_reference(&info_path, &name, limits)?;
             let file = dir.join(&name);
             let bytes = read_reference(&canon, &file, limits)?;
-            let (pw, ph) = image_dimensions(&bytes, image::ImageFormat::Jpeg).map_err(|message| RtiError::Image {
-                file: file.clone(),
-                what: name.clone(),
-                message,
-            })?;
+            let (pw, ph) =
+                image_dimensions(&bytes, image::ImageFormat::Jpeg).map_err(|message| {
+                    RtiError::Image {
+                        file: file.clone(),
+                        what: name.clone(),
+                        message,
+                    }
+                })?;
             if pw as usize != w || ph as usize != h {
                 return Err(RtiError::Image {
                     file,
@@ -385,13 +403,18 @@ impl RelightableTexture {
         }
         let mut data = try_zeroed(n * nplanes, &info_path, "the texture")?;
         for (j, (file, name, bytes)) in planes.into_iter().enumerate() {
-            let img = decode_checked(&bytes, image::ImageFormat::Jpeg, &file, &name, limits)?.into_rgb8();
+            let img =
+                decode_checked(&bytes, image::ImageFormat::Jpeg, &file, &name, limits)?.into_rgb8();
             drop(bytes);
             if img.width() as usize != w || img.height() as usize != h {
                 return Err(RtiError::Image {
                     file,
                     what: name,
-                    message: format!("is {}×{}, info.json says {w}×{h}", img.width(), img.height()),
+                    message: format!(
+                        "is {}×{}, info.json says {w}×{h}",
+                        img.width(),
+                        img.height()
+                    ),
                 });
             }
             let raw = img.into_raw();

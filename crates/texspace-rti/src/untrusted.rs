@@ -56,7 +56,10 @@ impl Limits {
     /// Limits for images up to `max_pixels`, files up to 32 bytes a pixel
     /// (plus 1 MiB for headers).
     pub fn with_max_pixels(max_pixels: u64) -> Limits {
-        Limits { max_pixels, max_file_bytes: max_pixels.saturating_mul(32).saturating_add(1 << 20) }
+        Limits {
+            max_pixels,
+            max_file_bytes: max_pixels.saturating_mul(32).saturating_add(1 << 20),
+        }
     }
 
     /// The defaults, with `max_pixels` taken from the environment variable
@@ -68,14 +71,19 @@ impl Limits {
             Err(_) => Err("TEXSPACE_MAX_PIXELS is not valid text".into()),
             Ok(s) => match s.trim().replace('_', "").parse::<u64>() {
                 Ok(n) if n > 0 => Ok(Limits::with_max_pixels(n)),
-                _ => Err(format!("TEXSPACE_MAX_PIXELS={s:?}: expected a positive integer (pixels)")),
+                _ => Err(format!(
+                    "TEXSPACE_MAX_PIXELS={s:?}: expected a positive integer (pixels)"
+                )),
             },
         }
     }
 
     /// [`Limits::from_env`] as an [`RtiError`] naming `file`.
     pub(crate) fn from_env_for(file: &Path) -> Result<Limits> {
-        Limits::from_env().map_err(|message| RtiError::TooLarge { file: file.to_path_buf(), message })
+        Limits::from_env().map_err(|message| RtiError::TooLarge {
+            file: file.to_path_buf(),
+            message,
+        })
     }
 
     /// Refuses `w × h` (`what` names it) above `max_pixels`.
@@ -140,17 +148,26 @@ fn kind(meta: &std::fs::Metadata) -> &'static str {
 /// else (a FIFO, `/dev/stdin`) is read up to the limit and refused beyond
 /// it, so `/dev/zero` cannot take unbounded memory.
 pub(crate) fn read_bounded(path: &Path, limits: &Limits) -> Result<Vec<u8>> {
-    let io = |e: std::io::Error| RtiError::Io { file: path.to_path_buf(), source: e };
+    let io = |e: std::io::Error| RtiError::Io {
+        file: path.to_path_buf(),
+        source: e,
+    };
     let f = File::open(path).map_err(io)?;
     let meta = f.metadata().map_err(io)?;
     if meta.is_dir() {
-        return Err(RtiError::Refused { file: path.to_path_buf(), message: "is a directory, not a file".into() });
+        return Err(RtiError::Refused {
+            file: path.to_path_buf(),
+            message: "is a directory, not a file".into(),
+        });
     }
     read_open(f, meta.is_file().then_some(meta.len()), path, limits)
 }
 
 fn read_open(f: File, len: Option<u64>, path: &Path, limits: &Limits) -> Result<Vec<u8>> {
-    let io = |e: std::io::Error| RtiError::Io { file: path.to_path_buf(), source: e };
+    let io = |e: std::io::Error| RtiError::Io {
+        file: path.to_path_buf(),
+        source: e,
+    };
     let too_large = |n: String| RtiError::TooLarge {
         file: path.to_path_buf(),
         message: format!(
@@ -165,11 +182,14 @@ fn read_open(f: File, len: Option<u64>, path: &Path, limits: &Limits) -> Result<
     }
     let mut buf = Vec::new();
     let want = len.unwrap_or(1 << 16).min(limits.max_file_bytes) as usize;
-    buf.try_reserve_exact(want).map_err(|_| RtiError::TooLarge {
-        file: path.to_path_buf(),
-        message: format!("cannot allocate {want} bytes to read it (out of memory)"),
-    })?;
-    f.take(limits.max_file_bytes + 1).read_to_end(&mut buf).map_err(io)?;
+    buf.try_reserve_exact(want)
+        .map_err(|_| RtiError::TooLarge {
+            file: path.to_path_buf(),
+            message: format!("cannot allocate {want} bytes to read it (out of memory)"),
+        })?;
+    f.take(limits.max_file_bytes + 1)
+        .read_to_end(&mut buf)
+        .map_err(io)?;
     if buf.len() as u64 > limits.max_file_bytes {
         return Err(too_large("more than that".into()));
     }
@@ -182,21 +202,38 @@ fn read_open(f: File, len: Option<u64>, path: &Path, limits: &Limits) -> Result<
 /// metadata, before opening). Returns the path to open (the joined one, for
 /// messages) and its canonical form.
 pub(crate) fn resolve_reference(referrer: &Path, name: &str, limits: &Limits) -> Result<PathBuf> {
-    let refuse = |message: String| RtiError::Refused { file: referrer.to_path_buf(), message };
+    let refuse = |message: String| RtiError::Refused {
+        file: referrer.to_path_buf(),
+        message,
+    };
     let rel = Path::new(name);
     if name.is_empty() {
         return Err(refuse("names an empty file name".into()));
     }
-    if rel.is_absolute() || rel.components().any(|c| matches!(c, Component::Prefix(_) | Component::RootDir)) {
-        return Err(refuse(format!("names {name:?}, an absolute path: only files in its own folder are read")));
+    if rel.is_absolute()
+        || rel
+            .components()
+            .any(|c| matches!(c, Component::Prefix(_) | Component::RootDir))
+    {
+        return Err(refuse(format!(
+            "names {name:?}, an absolute path: only files in its own folder are read"
+        )));
     }
     let dir = match referrer.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
     };
     let joined = dir.join(rel);
-    let outside = || refuse(format!("names {name:?}, which resolves outside its folder {}: refused", dir.display()));
-    let canon_dir = dir.canonicalize().map_err(|e| RtiError::Io { file: dir.clone(), source: e })?;
+    let outside = || {
+        refuse(format!(
+            "names {name:?}, which resolves outside its folder {}: refused",
+            dir.display()
+        ))
+    };
+    let canon_dir = dir.canonicalize().map_err(|e| RtiError::Io {
+        file: dir.clone(),
+        source: e,
+    })?;
     let canon = match joined.canonicalize() {
         Ok(c) => c,
         Err(e) => {
@@ -204,7 +241,10 @@ pub(crate) fn resolve_reference(referrer: &Path, name: &str, limits: &Limits) ->
             if rel.components().any(|c| matches!(c, Component::ParentDir)) {
                 return Err(outside());
             }
-            return Err(RtiError::Io { file: joined, source: e });
+            return Err(RtiError::Io {
+                file: joined,
+                source: e,
+            });
         }
     };
     if !canon.starts_with(&canon_dir) || canon == canon_dir {
@@ -214,9 +254,15 @@ pub(crate) fn resolve_reference(referrer: &Path, name: &str, limits: &Limits) ->
             dir.display()
         )));
     }
-    let meta = std::fs::metadata(&canon).map_err(|e| RtiError::Io { file: joined.clone(), source: e })?;
+    let meta = std::fs::metadata(&canon).map_err(|e| RtiError::Io {
+        file: joined.clone(),
+        source: e,
+    })?;
     if !meta.is_file() {
-        return Err(refuse(format!("names {name:?}, which is {}: only regular files are read", kind(&meta))));
+        return Err(refuse(format!(
+            "names {name:?}, which is {}: only regular files are read",
+            kind(&meta)
+        )));
     }
     if meta.len() > limits.max_file_bytes {
         return Err(RtiError::TooLarge {
@@ -234,11 +280,17 @@ pub(crate) fn resolve_reference(referrer: &Path, name: &str, limits: &Limits) ->
 /// Reads a file [`resolve_reference`] accepted (`shown` is the name for
 /// messages), checking again on the open file that it is a regular file.
 pub(crate) fn read_reference(canon: &Path, shown: &Path, limits: &Limits) -> Result<Vec<u8>> {
-    let io = |e: std::io::Error| RtiError::Io { file: shown.to_path_buf(), source: e };
+    let io = |e: std::io::Error| RtiError::Io {
+        file: shown.to_path_buf(),
+        source: e,
+    };
     let f = File::open(canon).map_err(io)?;
     let meta = f.metadata().map_err(io)?;
     if !meta.is_file() {
-        return Err(RtiError::Refused { file: shown.to_path_buf(), message: format!("is {}: only regular files are read", kind(&meta)) });
+        return Err(RtiError::Refused {
+            file: shown.to_path_buf(),
+            message: format!("is {}: only regular files are read", kind(&meta)),
+        });
     }
     read_open(f, Some(meta.len()), shown, limits)
 }
@@ -249,8 +301,13 @@ pub(crate) fn sniff(bytes: &[u8]) -> Option<image::ImageFormat> {
 }
 
 /// The size an image's header declares (nothing decoded).
-pub(crate) fn image_dimensions(bytes: &[u8], format: image::ImageFormat) -> std::result::Result<(u32, u32), String> {
-    let r = std::panic::catch_unwind(|| image::ImageReader::with_format(Cursor::new(bytes), format).into_dimensions());
+pub(crate) fn image_dimensions(
+    bytes: &[u8],
+    format: image::ImageFormat,
+) -> std::result::Result<(u32, u32), String> {
+    let r = std::panic::catch_unwind(|| {
+        image::ImageReader::with_format(Cursor::new(bytes), format).into_dimensions()
+    });
     match r {
         Ok(Ok(d)) => Ok(d),
         Ok(Err(e)) => Err(e.to_string()),
@@ -269,7 +326,11 @@ pub(crate) fn decode_checked(
     what: &str,
     limits: &Limits,
 ) -> Result<image::DynamicImage> {
-    let img_err = |message: String| RtiError::Image { file: file.to_path_buf(), what: what.into(), message };
+    let img_err = |message: String| RtiError::Image {
+        file: file.to_path_buf(),
+        what: what.into(),
+        message,
+    };
     let (w, h) = image_dimensions(bytes, format).map_err(img_err)?;
     limits.check_pixels(file, what, w as u64, h as u64)?;
     let pixels = w as u64 * h as u64;
@@ -287,7 +348,11 @@ pub(crate) fn decode_checked(
     dl.max_image_width = Some(w);
     dl.max_image_height = Some(h);
     // The output (up to 16-bit RGBA) plus the decoder's own copy of the input.
-    dl.max_alloc = Some(pixels.saturating_mul(8).saturating_add(2 * bytes.len() as u64 + (1 << 20)));
+    dl.max_alloc = Some(
+        pixels
+            .saturating_mul(8)
+            .saturating_add(2 * bytes.len() as u64 + (1 << 20)),
+    );
     let r = std::panic::catch_unwind(|| {
         let mut reader = image::ImageReader::with_format(Cursor::new(bytes), format);
         reader.limits(dl);
@@ -295,7 +360,10 @@ pub(crate) fn decode_checked(
     });
     match r {
         Ok(Ok(img)) => Ok(img),
-        Ok(Err(image::ImageError::Limits(e))) => Err(RtiError::TooLarge { file: file.to_path_buf(), message: format!("{what}: {e}") }),
+        Ok(Err(image::ImageError::Limits(e))) => Err(RtiError::TooLarge {
+            file: file.to_path_buf(),
+            message: format!("{what}: {e}"),
+        }),
         Ok(Err(e)) => Err(img_err(e.to_string())),
         Err(_) => Err(img_err("the decoder failed on this stream".into())),
     }
@@ -308,7 +376,11 @@ pub(crate) fn describe_found(bytes: &[u8]) -> String {
     let printable = bytes.iter().all(|&b| b.is_ascii_graphic() || b == b' ');
     if printable && std::str::from_utf8(bytes).is_ok() {
         let s: String = String::from_utf8_lossy(bytes).chars().take(32).collect();
-        return if bytes.len() > 32 { format!("{s:?}…") } else { format!("{s:?}") };
+        return if bytes.len() > 32 {
+            format!("{s:?}…")
+        } else {
+            format!("{s:?}")
+        };
     }
     let kind = match sniff(bytes) {
         Some(f) => format!("{f:?} image data"),

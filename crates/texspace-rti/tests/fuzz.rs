@@ -20,7 +20,9 @@ use std::time::{Duration, Instant};
 use common::Rng;
 use image::codecs::jpeg::JpegEncoder;
 use image::ExtendedColorType;
-use texspace_rti::{read_lp_with, read_photographs, Limits, Ptm, PtmColor, PtmFormat, RelightableTexture};
+use texspace_rti::{
+    read_lp_with, read_photographs, Limits, Ptm, PtmColor, PtmFormat, RelightableTexture,
+};
 
 /// The system allocator, remembering the largest single request per thread.
 struct Counting;
@@ -81,11 +83,20 @@ fn fuzz(reader: &str, mut one: impl FnMut(&mut Rng, usize) -> Result<(), String>
             Err(_) => panic!("{reader}: input {n} (seed {seed}) panicked; again: TEXSPACE_FUZZ_SEED={seed} TEXSPACE_FUZZ_ITERS={}", n + 1),
             Ok(res) => ok += res.is_ok() as u64,
         }
-        assert!(took < Duration::from_secs(10), "{reader}: input {n} (seed {seed}) took {took:?}");
-        assert!(largest <= LARGEST_ALLOWED, "{reader}: input {n} (seed {seed}) allocated {largest} bytes at once");
+        assert!(
+            took < Duration::from_secs(10),
+            "{reader}: input {n} (seed {seed}) took {took:?}"
+        );
+        assert!(
+            largest <= LARGEST_ALLOWED,
+            "{reader}: input {n} (seed {seed}) allocated {largest} bytes at once"
+        );
         n += 1;
     }
-    println!("{reader}: {n} inputs in {:.1?} ({ok} read), seed {seed}", t0.elapsed());
+    println!(
+        "{reader}: {n} inputs in {:.1?} ({ok} read), seed {seed}",
+        t0.elapsed()
+    );
     assert!(n > 0);
 }
 
@@ -94,7 +105,11 @@ fn mutate(rng: &mut Rng, input: &[u8]) -> Vec<u8> {
     let mut b = input.to_vec();
     for _ in 0..1 + rng.below(6) {
         // Headers are where sizes live: half the edits hit the first 512 bytes.
-        let span = if rng.below(2) == 0 { b.len().min(512) } else { b.len() };
+        let span = if rng.below(2) == 0 {
+            b.len().min(512)
+        } else {
+            b.len()
+        };
         let at = if span == 0 { 0 } else { rng.below(span) };
         let last = b.len().saturating_sub(1);
         match rng.below(8) {
@@ -108,7 +123,9 @@ fn mutate(rng: &mut Rng, input: &[u8]) -> Vec<u8> {
             }
             4 => {
                 // A long run of digits: a huge declared number.
-                let digits: Vec<u8> = (0..1 + rng.below(20)).map(|_| b'0' + rng.below(10) as u8).collect();
+                let digits: Vec<u8> = (0..1 + rng.below(20))
+                    .map(|_| b'0' + rng.below(10) as u8)
+                    .collect();
                 b.splice(at.min(b.len())..at.min(b.len()), digits);
             }
             5 if b.len() > 8 => {
@@ -128,7 +145,9 @@ fn gray_jpeg(w: u32, h: u32, seed: u64) -> Vec<u8> {
     let mut rng = Rng(seed);
     let px: Vec<u8> = (0..w * h).map(|_| 100 + rng.below(40) as u8).collect();
     let mut out = Vec::new();
-    JpegEncoder::new_with_quality(&mut out, 85).encode(&px, w, h, ExtendedColorType::L8).unwrap();
+    JpegEncoder::new_with_quality(&mut out, 85)
+        .encode(&px, w, h, ExtendedColorType::L8)
+        .unwrap();
     out
 }
 
@@ -136,7 +155,9 @@ fn rgb_jpeg(w: u32, h: u32, seed: u64) -> Vec<u8> {
     let mut rng = Rng(seed);
     let px: Vec<u8> = (0..w * h * 3).map(|_| rng.below(256) as u8).collect();
     let mut out = Vec::new();
-    JpegEncoder::new_with_quality(&mut out, 85).encode(&px, w, h, ExtendedColorType::Rgb8).unwrap();
+    JpegEncoder::new_with_quality(&mut out, 85)
+        .encode(&px, w, h, ExtendedColorType::Rgb8)
+        .unwrap();
     out
 }
 
@@ -156,13 +177,24 @@ fn ptm_corpus() -> Vec<Vec<u8>> {
             scale: [1.5, 2.0, 0.5, 1.0, 3.0, 1.25],
             bias: [120, 130, 128, 100, 90, 0],
             coefficients: (0..n * per).map(|_| rng.below(256) as u8).collect(),
-            rgb: if color == PtmColor::Lrgb { (0..n * 3).map(|_| rng.below(256) as u8).collect() } else { vec![] },
-            format: if color == PtmColor::Rgb { PtmFormat::Rgb } else { PtmFormat::Lrgb },
+            rgb: if color == PtmColor::Lrgb {
+                (0..n * 3).map(|_| rng.below(256) as u8).collect()
+            } else {
+                vec![]
+            },
+            format: if color == PtmColor::Rgb {
+                PtmFormat::Rgb
+            } else {
+                PtmFormat::Lrgb
+            },
             jpeg: None,
         };
         c.push(p.to_bytes().unwrap());
     }
-    for (name, np) in [("PTM_FORMAT_JPEG_RGB", 18usize), ("PTM_FORMAT_JPEG_LRGB", 9)] {
+    for (name, np) in [
+        ("PTM_FORMAT_JPEG_RGB", 18usize),
+        ("PTM_FORMAT_JPEG_LRGB", 9),
+    ] {
         let streams: Vec<Vec<u8>> = (0..np).map(|i| gray_jpeg(w, h, i as u64 + 1)).collect();
         let list = |f: &dyn Fn(usize) -> String| (0..np).map(f).collect::<Vec<_>>().join(" ");
         let mut b = format!(
@@ -241,7 +273,11 @@ fn fuzz_relight_info_json() {
     fuzz("info.json", |rng, _| {
         // Mutate the JSON, or one plane, or both.
         let which = rng.below(3);
-        let info2 = if which != 1 { mutate(rng, info.as_bytes()) } else { info.clone().into_bytes() };
+        let info2 = if which != 1 {
+            mutate(rng, info.as_bytes())
+        } else {
+            info.clone().into_bytes()
+        };
         let mut p2 = planes.clone();
         if which != 0 {
             let j = rng.below(9);
@@ -261,7 +297,11 @@ fn fuzz_lp() {
     let mut lp = String::from("8\n");
     for j in 0..8 {
         let name = format!("photo {j}.png");
-        image::RgbImage::from_fn(9, 5, |x, y| image::Rgb([x as u8 * 20, y as u8 * 40, j * 30])).save(d.join(&name)).unwrap();
+        image::RgbImage::from_fn(9, 5, |x, y| {
+            image::Rgb([x as u8 * 20, y as u8 * 40, j * 30])
+        })
+        .save(d.join(&name))
+        .unwrap();
         let a = j as f32 * 0.785;
         lp += &format!("{name} {} {} 0.7\n", a.cos(), a.sin());
     }
@@ -274,7 +314,11 @@ fn fuzz_lp() {
         for e in &entries {
             let n = e.light.iter().map(|c| c * c).sum::<f32>();
             assert!((n - 1.0).abs() < 1e-4, "{:?}", e.light);
-            assert!(e.image.starts_with(&d) || e.image.starts_with(Path::new(".")), "{}", e.image.display());
+            assert!(
+                e.image.starts_with(&d) || e.image.starts_with(Path::new(".")),
+                "{}",
+                e.image.display()
+            );
         }
         let photos = read_photographs(&path, &entries, lim).map_err(|e| e.to_string())?;
         assert_eq!(photos.len(), entries.len());

@@ -12,7 +12,9 @@ use std::time::Duration;
 
 use image::codecs::jpeg::JpegEncoder;
 use image::ExtendedColorType;
-use texspace_rti::{read_lp, read_lp_with, read_photographs, Limits, Ptm, RelightableTexture, RtiError};
+use texspace_rti::{
+    read_lp, read_lp_with, read_photographs, Limits, Ptm, RelightableTexture, RtiError,
+};
 
 /// A valid grayscale baseline JPEG of `w × h` whose every 8×8 block is
 /// zero (mid gray): one-code Huffman tables make each block two bits, so
@@ -70,7 +72,9 @@ fn jpeg_lrgb_ptm(w: u32, h: u32, plane: &[u8]) -> Vec<u8> {
 fn rgb_jpeg(w: u32, h: u32) -> Vec<u8> {
     let mut out = Vec::new();
     let px: Vec<u8> = (0..w * h * 3).map(|i| (i * 7 % 251) as u8).collect();
-    JpegEncoder::new_with_quality(&mut out, 90).encode(&px, w, h, ExtendedColorType::Rgb8).unwrap();
+    JpegEncoder::new_with_quality(&mut out, 90)
+        .encode(&px, w, h, ExtendedColorType::Rgb8)
+        .unwrap();
     out
 }
 
@@ -81,7 +85,13 @@ fn relight_dir(dir: &Path, size: (u32, u32), plane: (u32, u32)) {
 }
 
 /// A relight PTM layout, `colorspace` `lrgb` (9 planes) or `rgb` (18).
-fn relight_layout(dir: &Path, (w, h): (u32, u32), (pw, ph): (u32, u32), colorspace: &str, nplanes: usize) {
+fn relight_layout(
+    dir: &Path,
+    (w, h): (u32, u32),
+    (pw, ph): (u32, u32),
+    colorspace: &str,
+    nplanes: usize,
+) {
     std::fs::create_dir_all(dir).unwrap();
     let list = |v: &str| vec![v; nplanes].join(",");
     let info = format!(
@@ -97,7 +107,11 @@ fn relight_layout(dir: &Path, (w, h): (u32, u32), (pw, ph): (u32, u32), colorspa
 }
 
 fn mkfifo(p: &Path) -> bool {
-    Command::new("mkfifo").arg(p).status().map(|s| s.success()).unwrap_or(false)
+    Command::new("mkfifo")
+        .arg(p)
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false)
 }
 
 /// Runs `f` on a thread; fails the test if it has not returned in 20 s
@@ -107,11 +121,14 @@ fn within_20s<T: Send + 'static>(what: &str, f: impl FnOnce() -> T + Send + 'sta
     std::thread::spawn(move || {
         let _ = tx.send(f());
     });
-    rx.recv_timeout(Duration::from_secs(20)).unwrap_or_else(|_| panic!("{what}: still blocked after 20 s"))
+    rx.recv_timeout(Duration::from_secs(20))
+        .unwrap_or_else(|_| panic!("{what}: still blocked after 20 s"))
 }
 
 fn png(p: &Path, w: u32, h: u32) {
-    image::RgbImage::from_fn(w, h, |x, y| image::Rgb([x as u8 * 9, y as u8 * 9, 77])).save(p).unwrap();
+    image::RgbImage::from_fn(w, h, |x, y| image::Rgb([x as u8 * 9, y as u8 * 9, 77]))
+        .save(p)
+        .unwrap();
 }
 
 // ---------------------------------------------------------------- references
@@ -127,7 +144,10 @@ fn relight_plane_linked_out_of_its_folder_is_refused() {
     let e = RelightableTexture::open(d.join("tex")).unwrap_err();
     assert!(matches!(e, RtiError::Refused { .. }), "{e}");
     let m = e.to_string();
-    assert!(m.contains("info.json") && m.contains("plane_1.jpg") && m.contains("outside"), "{m}");
+    assert!(
+        m.contains("info.json") && m.contains("plane_1.jpg") && m.contains("outside"),
+        "{m}"
+    );
     // A link inside the folder is fine.
     std::fs::rename(d.join("secret.jpg"), d.join("tex/real.jpg")).unwrap();
     std::fs::remove_file(d.join("tex/plane_1.jpg")).unwrap();
@@ -144,9 +164,15 @@ fn relight_plane_that_is_a_fifo_or_a_directory_is_refused_without_blocking() {
         println!("SKIP fifo case: mkfifo not available");
     } else {
         let dd = d.clone();
-        let e = within_20s("plane_2.jpg is a FIFO", move || RelightableTexture::open(&dd)).unwrap_err();
+        let e = within_20s("plane_2.jpg is a FIFO", move || {
+            RelightableTexture::open(&dd)
+        })
+        .unwrap_err();
         assert!(matches!(e, RtiError::Refused { .. }), "{e}");
-        assert!(e.to_string().contains("plane_2.jpg") && e.to_string().contains("FIFO"), "{e}");
+        assert!(
+            e.to_string().contains("plane_2.jpg") && e.to_string().contains("FIFO"),
+            "{e}"
+        );
         std::fs::remove_file(d.join("plane_2.jpg")).unwrap();
     }
     std::fs::create_dir(d.join("plane_2.jpg")).unwrap();
@@ -166,7 +192,10 @@ fn lp_photographs_outside_the_folder_are_refused() {
     std::fs::write(&lp, "2\na.png 0 0 1\n../outside.png 0 1 1\n").unwrap();
     let e = read_lp(&lp).unwrap_err();
     assert!(matches!(e, RtiError::Refused { .. }), "{e}");
-    assert!(e.to_string().contains("climb.lp") && e.to_string().contains("../outside.png"), "{e}");
+    assert!(
+        e.to_string().contains("climb.lp") && e.to_string().contains("../outside.png"),
+        "{e}"
+    );
     // A link out of the folder.
     std::os::unix::fs::symlink(d.join("outside.png"), d.join("set/linked.png")).unwrap();
     let lp = d.join("set/link.lp");
@@ -174,7 +203,10 @@ fn lp_photographs_outside_the_folder_are_refused() {
     let entries = read_lp(&lp).unwrap();
     let e = read_photographs(&lp, &entries, &Limits::default()).unwrap_err();
     assert!(matches!(e, RtiError::Refused { .. }), "{e}");
-    assert!(e.to_string().contains("linked.png") && e.to_string().contains("outside"), "{e}");
+    assert!(
+        e.to_string().contains("linked.png") && e.to_string().contains("outside"),
+        "{e}"
+    );
     // An absolute path that exists is not read: it is looked up by name.
     let abs = d.join("outside.png");
     let lp = d.join("set/abs.lp");
@@ -200,7 +232,10 @@ fn lp_photograph_that_is_a_fifo_is_refused_without_blocking() {
         read_photographs(&lp, &entries, &Limits::default())
     })
     .unwrap_err();
-    assert!(matches!(e, RtiError::Refused { .. }) && e.to_string().contains("FIFO"), "{e}");
+    assert!(
+        matches!(e, RtiError::Refused { .. }) && e.to_string().contains("FIFO"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -209,13 +244,23 @@ fn lp_with_another_machines_absolute_paths_is_resolved_by_file_name() {
     png(&d.join("img_001.png"), 5, 3);
     png(&d.join("img_002.png"), 5, 3);
     let lp = d.join("capture.lp");
-    std::fs::write(&lp, "2\nC:\\captures\\day 1\\img_001.png 0 0 1\n/home/someone/rti/img_002.png 0.5 0 1\n").unwrap();
+    std::fs::write(
+        &lp,
+        "2\nC:\\captures\\day 1\\img_001.png 0 0 1\n/home/someone/rti/img_002.png 0.5 0 1\n",
+    )
+    .unwrap();
     let entries = read_lp(&lp).unwrap();
     assert_eq!(entries[0].image, d.join("img_001.png"));
     assert_eq!(entries[1].image, d.join("img_002.png"));
     for e in &entries {
-        let n = e.note.as_deref().expect("a note saying how the path was resolved");
-        assert!(n.contains("capture.lp") && n.contains("absolute path") && n.contains("img_00"), "{n}");
+        let n = e
+            .note
+            .as_deref()
+            .expect("a note saying how the path was resolved");
+        assert!(
+            n.contains("capture.lp") && n.contains("absolute path") && n.contains("img_00"),
+            "{n}"
+        );
     }
     let photos = read_photographs(&lp, &entries, &Limits::default()).unwrap();
     assert_eq!(photos.len(), 2);
@@ -238,7 +283,11 @@ fn lp_light_of_1e38_is_normalised_not_zero() {
     std::fs::write(&lp, "2\na.png 1e38 0 1e38\nb.png 3e-39 0 0\n").unwrap();
     let e = read_lp(&lp).unwrap();
     let s = std::f32::consts::FRAC_1_SQRT_2;
-    assert!((e[0].light[0] - s).abs() < 1e-6 && (e[0].light[2] - s).abs() < 1e-6, "{:?}", e[0].light);
+    assert!(
+        (e[0].light[0] - s).abs() < 1e-6 && (e[0].light[2] - s).abs() < 1e-6,
+        "{:?}",
+        e[0].light
+    );
     assert_eq!(e[1].light, [1.0, 0.0, 0.0]);
     std::fs::write(&lp, "1\na.png 0 0 0\n").unwrap();
     let e = read_lp(&lp).unwrap_err();
@@ -251,18 +300,31 @@ fn binary_data_is_described_not_printed() {
     let e = Ptm::from_bytes(&jpeg, "photo.ptm").unwrap_err();
     let m = e.to_string();
     assert!(matches!(e, RtiError::BadMagic { .. }), "{m}");
-    assert!(m.contains("Jpeg image data") && m.contains("ff d8 ff"), "{m}");
-    assert!(m.chars().all(|c| c == ' ' || c.is_ascii_graphic() || "…×".contains(c)), "{m:?}");
+    assert!(
+        m.contains("Jpeg image data") && m.contains("ff d8 ff"),
+        "{m}"
+    );
+    assert!(
+        m.chars()
+            .all(|c| c == ' ' || c.is_ascii_graphic() || "…×".contains(c)),
+        "{m:?}"
+    );
     assert!(!m.contains("\\u{") && !m.contains("JFIF"), "{m}");
     // A binary format string, and a .lp that is a JPEG.
     let mut b = b"PTM_1.2\n".to_vec();
     b.extend(&jpeg[..40]);
     let m = Ptm::from_bytes(&b, "x.ptm").unwrap_err().to_string();
-    assert!(m.contains("unknown format") && !m.contains("\\u{") && !m.contains('\u{fffd}'), "{m}");
+    assert!(
+        m.contains("unknown format") && !m.contains("\\u{") && !m.contains('\u{fffd}'),
+        "{m}"
+    );
     let d = common::scratch_dir("binary-lp");
     std::fs::write(d.join("photo.lp"), &jpeg).unwrap();
     let m = read_lp(d.join("photo.lp")).unwrap_err().to_string();
-    assert!(m.contains("is not an image count") && !m.contains("\\u{") && !m.contains('\u{fffd}'), "{m}");
+    assert!(
+        m.contains("is not an image count") && !m.contains("\\u{") && !m.contains('\u{fffd}'),
+        "{m}"
+    );
 }
 
 // ------------------------------------------------------------- declared sizes
@@ -271,12 +333,28 @@ fn binary_data_is_described_not_printed() {
 fn jpeg_streams_shorter_than_their_declared_size_are_refused_before_decoding() {
     // 8192² (within the default limit) declared by a 700-byte stream.
     let plane = zero_jpeg(8192, 8192, Some(100));
-    let e = Ptm::from_bytes_with(&jpeg_lrgb_ptm(8192, 8192, &plane), "bomb.ptm", &Limits::default()).unwrap_err();
+    let e = Ptm::from_bytes_with(
+        &jpeg_lrgb_ptm(8192, 8192, &plane),
+        "bomb.ptm",
+        &Limits::default(),
+    )
+    .unwrap_err();
     assert!(matches!(e, RtiError::TooLarge { .. }), "{e}");
-    assert!(e.to_string().contains("decompression bomb") && e.to_string().contains("plane 0"), "{e}");
+    assert!(
+        e.to_string().contains("decompression bomb") && e.to_string().contains("plane 0"),
+        "{e}"
+    );
     // The same stream, whole, decodes (it is a valid JPEG) at a small size.
-    let ptm = Ptm::from_bytes_with(&jpeg_lrgb_ptm(64, 32, &zero_jpeg(64, 32, None)), "ok.ptm", &Limits::default()).unwrap();
-    assert!(ptm.coefficients.iter().all(|&v| v == 128), "zero blocks decode to mid gray");
+    let ptm = Ptm::from_bytes_with(
+        &jpeg_lrgb_ptm(64, 32, &zero_jpeg(64, 32, None)),
+        "ok.ptm",
+        &Limits::default(),
+    )
+    .unwrap();
+    assert!(
+        ptm.coefficients.iter().all(|&v| v == 128),
+        "zero blocks decode to mid gray"
+    );
     // A relight plane likewise (declared 4096², three 1000-byte planes).
     let d = common::scratch_dir("relight-bomb");
     relight_dir(&d, (4096, 4096), (8, 8));
@@ -292,7 +370,10 @@ fn jpeg_streams_shorter_than_their_declared_size_are_refused_before_decoding() {
     }
     let e = RelightableTexture::open_with(&d, &Limits::default()).unwrap_err();
     assert!(matches!(e, RtiError::TooLarge { .. }), "{e}");
-    assert!(e.to_string().contains("plane_0.jpg") && e.to_string().contains("decompression bomb"), "{e}");
+    assert!(
+        e.to_string().contains("plane_0.jpg") && e.to_string().contains("decompression bomb"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -301,7 +382,10 @@ fn limits_refuse_and_can_be_raised() {
     let bytes = jpeg_lrgb_ptm(256, 256, &plane);
     let small = Limits::with_max_pixels(256 * 255);
     let e = Ptm::from_bytes_with(&bytes, "p.ptm", &small).unwrap_err();
-    assert!(matches!(e, RtiError::TooLarge { .. }) && e.to_string().contains("TEXSPACE_MAX_PIXELS"), "{e}");
+    assert!(
+        matches!(e, RtiError::TooLarge { .. }) && e.to_string().contains("TEXSPACE_MAX_PIXELS"),
+        "{e}"
+    );
     Ptm::from_bytes_with(&bytes, "p.ptm", &Limits::with_max_pixels(256 * 256)).unwrap();
     // Photograph sets: all photographs together.
     let d = common::scratch_dir("lp-limit");
@@ -313,10 +397,21 @@ fn limits_refuse_and_can_be_raised() {
     std::fs::write(d.join("s.lp"), lp).unwrap();
     let entries = read_lp(d.join("s.lp")).unwrap();
     let e = read_photographs(&d.join("s.lp"), &entries, &Limits::with_max_pixels(299)).unwrap_err();
-    assert!(e.to_string().contains("3 photographs of 10×10 hold 300 pixels"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("3 photographs of 10×10 hold 300 pixels"),
+        "{e}"
+    );
     read_photographs(&d.join("s.lp"), &entries, &Limits::with_max_pixels(300)).unwrap();
     // The file-size limit applies to the .lp itself too.
-    let e = read_lp_with(d.join("s.lp"), &Limits { max_pixels: 300, max_file_bytes: 10 }).unwrap_err();
+    let e = read_lp_with(
+        d.join("s.lp"),
+        &Limits {
+            max_pixels: 300,
+            max_file_bytes: 10,
+        },
+    )
+    .unwrap_err();
     assert!(matches!(e, RtiError::TooLarge { .. }), "{e}");
 }
 
@@ -341,8 +436,16 @@ fn under_4gib(test: &str, env: &[(&str, &str)]) -> Option<std::process::Output> 
 }
 
 fn child_ok(out: std::process::Output) -> String {
-    let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
-    assert!(out.status.success(), "child under ulimit -v failed ({:?}):\n{text}", out.status);
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        out.status.success(),
+        "child under ulimit -v failed ({:?}):\n{text}",
+        out.status
+    );
     assert!(text.contains("CHILD-OK"), "{text}");
     text
 }
@@ -359,7 +462,10 @@ fn relight_dir_declaring_16384_squared_under_4gib() {
             if env.is_empty() {
                 assert!(text.contains("more than the limit"), "{text}");
             } else {
-                assert!(text.contains("is 16×16, info.json says 16384×16384"), "{text}");
+                assert!(
+                    text.contains("is 16×16, info.json says 16384×16384"),
+                    "{text}"
+                );
             }
             continue;
         }
@@ -376,7 +482,10 @@ fn jpeg_ptm_bomb_of_16384_squared_under_4gib() {
     const NAME: &str = "jpeg_ptm_bomb_of_16384_squared_under_4gib";
     if let Some(out) = under_4gib(NAME, &[]) {
         let text = child_ok(out);
-        assert!(text.contains("more than the limit") && text.contains("TEXSPACE_MAX_PIXELS"), "{text}");
+        assert!(
+            text.contains("more than the limit") && text.contains("TEXSPACE_MAX_PIXELS"),
+            "{text}"
+        );
         return;
     }
     // Nine valid 1 MiB JPEG planes of 16384² each (2.4 GB decoded).
