@@ -175,6 +175,15 @@ fn relight_plane_that_is_a_fifo_or_a_directory_is_refused_without_blocking() {
         );
         std::fs::remove_file(d.join("plane_2.jpg")).unwrap();
     }
+    // A link to /dev/stdin resolves outside the folder (and is no file).
+    std::os::unix::fs::symlink("/dev/stdin", d.join("plane_2.jpg")).unwrap();
+    let dd = d.clone();
+    let e = within_20s("plane_2.jpg links to /dev/stdin", move || {
+        RelightableTexture::open(&dd)
+    })
+    .unwrap_err();
+    assert!(matches!(e, RtiError::Refused { .. }), "{e}");
+    std::fs::remove_file(d.join("plane_2.jpg")).unwrap();
     std::fs::create_dir(d.join("plane_2.jpg")).unwrap();
     let e = RelightableTexture::open(&d).unwrap_err();
     assert!(matches!(e, RtiError::Refused { .. }), "{e}");
@@ -265,6 +274,12 @@ fn lp_with_another_machines_absolute_paths_is_resolved_by_file_name() {
     let photos = read_photographs(&lp, &entries, &Limits::default()).unwrap();
     assert_eq!(photos.len(), 2);
     assert_eq!(photos[1].dimensions(), (5, 3));
+    // `/dev/stdin` listed is looked up as a file named `stdin` here.
+    std::fs::write(&lp, "1\n/dev/stdin 0 0 1\n").unwrap();
+    let entries = read_lp(&lp).unwrap();
+    assert_eq!(entries[0].image, d.join("stdin"));
+    let e = read_photographs(&lp, &entries, &Limits::default()).unwrap_err();
+    assert!(matches!(e, RtiError::Io { .. }), "{e}");
     // A relative Windows path with backslashes is a relative path.
     std::fs::create_dir_all(d.join("sub")).unwrap();
     png(&d.join("sub/img_003.png"), 5, 3);
