@@ -107,6 +107,12 @@ pub struct FramesArgs {
     /// _TEXSPACE_NORMAL_SCALE attributes instead (mesh input only).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// glTF output: which TANGENT. keep: a primitive's own TANGENT stays, the
+    /// others get MikkTSpace's (as glTF assumes and bakers use); mikktspace:
+    /// MikkTSpace for all; texspace: texspace's per-vertex frames, with the
+    /// _TEXSPACE_DPDS, _TEXSPACE_DPDT, _TEXSPACE_NORMAL_SCALE attributes.
+    #[arg(long, value_enum, default_value_t = crate::gltf_tangents::Tangent::Keep)]
+    pub tangent: crate::gltf_tangents::Tangent,
     /// Write status codes here: per triangle (T,) uint8 (0 ok, 1 degenerate
     /// positions, 2 degenerate uvs, 3 both, 4 non-finite input, 8 out of
     /// range); per vertex (V',) uint8 bits (0 ok, 1 borrowed from
@@ -310,7 +316,21 @@ fn to_array(path: &std::path::Path, flat: Vec<f32>, cols: usize) -> FloatArray {
 
 /// `texspace frames MESH --out F.glb|F.gltf`.
 fn run_gltf(args: &FramesArgs, path: &std::path::Path, out: &std::path::Path) -> Result<()> {
+    use crate::gltf_tangents::{self, Tangent};
     let opts = args.frame.batch_options()?;
+    let gltf_in = mesh_frames::is_gltf_path(path).is_some() || std::fs::read(path).is_ok_and(|b| b.starts_with(b"glTF"));
+    if gltf_in && !args.world {
+        // The document written back whole, tangents added.
+        if args.flip_v {
+            bail!("--flip-v: glTF input keeps its own texture coordinates in glTF output; drop --flip-v");
+        }
+        for (flag, given) in [("--status", args.status.is_some()), ("--remap", args.remap.is_some()), ("--indices-out", args.indices_out.is_some()), ("--signs", args.signs.is_some())] {
+            if given {
+                bail!("{flag}: glTF input written as glTF keeps its own vertices (split only where tangents differ); per-vertex arrays go with `--per vertex --out F.npy`");
+            }
+        }
+        return gltf_tangents::run(path, out, args.tangent, &opts);
+    }
     let mut loaded = mesh_frames::load(path, args.flip_v, args.world)?;
     if !loaded.v_down() {
         // glTF's TEXCOORD_0 has V pointing down: convert OBJ/PLY coordinates,
@@ -318,6 +338,27 @@ fn run_gltf(args: &FramesArgs, path: &std::path::Path, out: &std::path::Path) ->
         loaded.mesh.flip_v();
     }
     mesh_frames::check_writable(&loaded.mesh, out)?;
+    if args.tangent != Tangent::Texspace {
+        // OBJ/PLY (or --world) carry no tangents to keep: MikkTSpace's.
+        if [args.status.is_some(), args.remap.is_some(), args.indices_out.is_some(), args.signs.is_some()].contains(&true) {
+            bail!("--status, --remap, --indices-out and --signs describe texspace's per-vertex frames: add --tangent texspace");
+        }
+        let (m, fallback) = gltf_tangents::mikktspace_mesh(&loaded.mesh);
+        let extra = texspace_mesh::ExtraAttributes::default();
+        let sp = mesh_frames::spinner(format!("writing {}", out.display()));
+        let r = if mesh_frames::is_gltf_path(out) == Some(true) { texspace_mesh::write_glb(out, &m, &extra) } else { texspace_mesh::write_gltf_embedded(out, &m, &extra) };
+        sp.finish_and_clear();
+        r?;
+        eprintln!(
+            "{}: MikkTSpace TANGENT for {} triangles, {} input vertices -> {} output vertices{}",
+            out.display(),
+            m.triangle_count(),
+            loaded.mesh.vertex_count(),
+            m.vertex_count(),
+            if fallback > 0 { format!("; {fallback} corners of degenerate triangles got an arbitrary tangent") } else { String::new() }
+        );
+        return Ok(());
+    }
     let g = mesh_frames::gltf_output(&loaded.mesh, &opts).with_context(|| format!("{}", path.display()))?;
     let mut outputs = Outputs::default();
     if let Some(p) = &args.status {

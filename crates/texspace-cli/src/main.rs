@@ -3,6 +3,7 @@
 mod bench;
 mod demo;
 mod frames;
+mod gltf_tangents;
 mod mesh_frames;
 mod npy;
 mod plot;

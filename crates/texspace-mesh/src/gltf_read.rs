@@ -81,12 +81,9 @@ struct Job {
     matrix: Option<Mat4>,
 }
 
-fn read_gltf_inner(
-    bytes: &[u8],
-    base_dir: Option<&Path>,
-    file: &str,
-    opts: &ReadOptions,
-) -> Result<Mesh, MeshError> {
+/// Parses and validates a glTF document (JSON or GLB) with the `gltf` crate,
+/// checking first what its validation would otherwise panic on, and the version.
+pub(crate) fn parse_document(bytes: &[u8], file: &str) -> Result<gltf::Gltf, MeshError> {
     let invalid = |e: gltf::Error| {
         MeshError::malformed(
             file,
@@ -130,6 +127,16 @@ fn read_gltf_inner(
             reason: format!("glTF version '{version}' (only 2.x)"),
         });
     }
+    Ok(gltf)
+}
+
+fn read_gltf_inner(
+    bytes: &[u8],
+    base_dir: Option<&Path>,
+    file: &str,
+    opts: &ReadOptions,
+) -> Result<Mesh, MeshError> {
+    let gltf = parse_document(bytes, file)?;
     let buffers = load_buffers(&gltf, base_dir, file)?;
     let doc = &gltf.document;
 
@@ -504,7 +511,7 @@ fn normalize(v: [f64; 3]) -> [f64; 3] {
     }
 }
 
-fn load_buffers<'g>(
+pub(crate) fn load_buffers<'g>(
     gltf: &'g gltf::Gltf,
     base_dir: Option<&Path>,
     file: &str,
@@ -547,22 +554,14 @@ fn load_buffers<'g>(
                             )
                         })?;
                     Cow::Owned(decoded)
-                } else if uri.contains("://") {
-                    return Err(MeshError::Unsupported {
-                        file: file.into(),
-                        reason: format!("buffer URI scheme in '{uri}'"),
-                    });
                 } else {
                     let dir = base_dir.ok_or_else(|| MeshError::Unsupported {
                         file: file.into(),
                         reason: format!("external buffer '{uri}' but no base directory given"),
                     })?;
-                    let path = dir.join(percent_decode(uri));
-                    let data = std::fs::read(&path).map_err(|source| MeshError::Io {
-                        file: path.display().to_string(),
-                        action: "cannot read glTF buffer",
-                        source,
-                    })?;
+                    let max = (b.length() as u64).div_ceil(4) * 4;
+                    let what = format!("buffer {}", b.index());
+                    let data = crate::uri::read_external(dir, uri, file, &what, max)?;
                     Cow::Owned(data)
                 }
             }
@@ -583,26 +582,7 @@ fn load_buffers<'g>(
     Ok(out)
 }
 
-fn percent_decode(s: &str) -> String {
-    let b = s.as_bytes();
-    let mut out = Vec::with_capacity(b.len());
-    let mut i = 0;
-    while i < b.len() {
-        if b[i] == b'%' && i + 2 < b.len() {
-            let hex = |c: u8| (c as char).to_digit(16);
-            if let (Some(h), Some(l)) = (hex(b[i + 1]), hex(b[i + 2])) {
-                out.push((h * 16 + l) as u8);
-                i += 3;
-                continue;
-            }
-        }
-        out.push(b[i]);
-        i += 1;
-    }
-    String::from_utf8_lossy(&out).into_owned()
-}
-
-fn component_size(t: DataType) -> usize {
+pub(crate) fn component_size(t: DataType) -> usize {
     match t {
         DataType::I8 | DataType::U8 => 1,
         DataType::I16 | DataType::U16 => 2,
@@ -610,7 +590,7 @@ fn component_size(t: DataType) -> usize {
     }
 }
 
-fn decode(b: &[u8], t: DataType, normalized: bool) -> f64 {
+pub(crate) fn decode(b: &[u8], t: DataType, normalized: bool) -> f64 {
     match (t, normalized) {
         (DataType::I8, false) => b[0] as i8 as f64,
         (DataType::I8, true) => (b[0] as i8 as f64 / 127.0).max(-1.0),
@@ -627,7 +607,7 @@ fn decode(b: &[u8], t: DataType, normalized: bool) -> f64 {
 }
 
 /// The bytes of a buffer view, bounds-checked.
-fn view_bytes<'b>(
+pub(crate) fn view_bytes<'b>(
     view: &gltf::buffer::View,
     buffers: &'b [Cow<[u8]>],
     file: &str,
@@ -646,7 +626,7 @@ fn view_bytes<'b>(
 }
 
 /// All components of an accessor as f64 (sparse substitution applied), bounds-checked.
-fn read_components(
+pub(crate) fn read_components(
     acc: &gltf::Accessor,
     buffers: &[Cow<[u8]>],
     file: &str,
@@ -737,7 +717,7 @@ fn read_components(
     Ok(out)
 }
 
-fn read_floats(
+pub(crate) fn read_floats(
     acc: &gltf::Accessor,
     want: Dimensions,
     buffers: &[Cow<[u8]>],
@@ -766,7 +746,7 @@ fn read_floats(
     Ok(v)
 }
 
-fn read_indices(
+pub(crate) fn read_indices(
     acc: &gltf::Accessor,
     buffers: &[Cow<[u8]>],
     file: &str,

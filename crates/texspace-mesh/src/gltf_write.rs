@@ -23,7 +23,7 @@ pub enum AttributeValues {
 }
 
 impl AttributeValues {
-    fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         match self {
             AttributeValues::Scalar(v) => v.len(),
             AttributeValues::Vec2(v) => v.len(),
@@ -39,7 +39,7 @@ impl AttributeValues {
             AttributeValues::Vec4(_) => "VEC4",
         }
     }
-    fn flat(&self) -> Vec<f32> {
+    pub(crate) fn flat(&self) -> Vec<f32> {
         match self {
             AttributeValues::Scalar(v) => v.clone(),
             AttributeValues::Vec2(v) => v.iter().flatten().copied().collect(),
@@ -408,8 +408,9 @@ fn unitise(v: [f32; 3]) -> Option<[f32; 3]> {
     Some(d.map(|c| (c / len) as f32))
 }
 
-/// Writes `bytes` to `path` via a temporary file in the same directory and a rename.
-pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), MeshError> {
+/// Writes `bytes` to a new temporary file beside `path` (same directory, so a
+/// rename onto `path` is atomic) and returns the temporary's path.
+pub(crate) fn write_temp(path: &Path, bytes: &[u8]) -> Result<std::path::PathBuf, MeshError> {
     use std::io::Write;
     use std::sync::atomic::{AtomicU64, Ordering};
     static COUNTER: AtomicU64 = AtomicU64::new(0);
@@ -436,12 +437,20 @@ pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), MeshError> {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
         f.sync_all()?;
-        drop(f);
-        std::fs::rename(&tmp, path)
+        Ok(())
     })();
     if let Err(e) = result {
         let _ = std::fs::remove_file(&tmp);
         return Err(io("cannot write", e));
     }
-    Ok(())
+    Ok(tmp)
+}
+
+/// Writes `bytes` to `path` via a temporary file in the same directory and a rename.
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), MeshError> {
+    let tmp = write_temp(path, bytes)?;
+    std::fs::rename(&tmp, path).map_err(|source| {
+        let _ = std::fs::remove_file(&tmp);
+        MeshError::Io { file: path.display().to_string(), action: "cannot write", source }
+    })
 }

@@ -34,18 +34,25 @@
 #![warn(missing_docs)]
 
 mod error;
+mod gltf_doc;
+mod gltf_edit;
 mod gltf_read;
 mod gltf_write;
 mod mesh;
+mod mikk;
 mod obj;
 mod ply;
 mod topology;
+mod uri;
 
 use std::io::Read;
 use std::path::Path;
 
 pub use error::{Location, MeshError};
+pub use gltf_doc::{GltfDoc, PrimitiveGeometry, PrimitiveInfo};
+pub use gltf_edit::{CornerAttribute, EditReport};
 pub use gltf_read::read_gltf;
+pub use mikk::{mikktspace_corners, MikkTangents};
 pub use gltf_write::{
     glb_bytes, gltf_embedded_bytes, write_glb, write_gltf_embedded, AttributeValues,
     CustomAttribute, ExtraAttributes,

@@ -1,0 +1,261 @@
+//! A glTF document kept whole, for adding per-vertex attributes losslessly.
+//!
+//! [`GltfDoc::open`] keeps the JSON document as a `serde_json` value (so every
+//! object, extension and `extras` the `gltf` crate does not model survives),
+//! the bytes of every buffer, and where each external buffer and image came
+//! from. The `gltf` crate validates the same document and reads accessors.
+//! [`GltfDoc::set_corner_attributes`] (in `gltf_edit`) adds attributes to a
+//! primitive; [`GltfDoc::write`] writes the result as `.glb` or `.gltf`.
+
+use std::borrow::Cow;
+use std::path::{Path, PathBuf};
+
+use gltf::accessor::Dimensions;
+use gltf::mesh::{Mode, Semantic};
+use serde_json::Value;
+
+use crate::error::{Location, MeshError};
+use crate::gltf_read::{load_buffers, parse_document, read_floats, read_indices};
+
+/// Extensions that store geometry in a way this writer cannot carry.
+const GEOMETRY_EXTENSIONS: [&str; 3] = ["KHR_draco_mesh_compression", "EXT_meshopt_compression", "KHR_meshopt_compression"];
+
+/// Where a buffer's bytes came from.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum BufferSource {
+    /// The GLB BIN chunk.
+    Bin,
+    /// A `data:` URI.
+    DataUri,
+    /// A file beside the glTF (canonical path).
+    External(PathBuf),
+}
+
+/// A glTF asset held whole: document, buffers and external files.
+#[derive(Debug)]
+pub struct GltfDoc {
+    /// The file name used in errors and notes.
+    pub file: String,
+    pub(crate) json: Value,
+    pub(crate) doc: gltf::Document,
+    pub(crate) buffers: Vec<Cow<'static, [u8]>>,
+    pub(crate) sources: Vec<BufferSource>,
+    /// External images: (URI as written, canonical source path).
+    pub(crate) images: Vec<(String, PathBuf)>,
+    /// Bytes of bufferViews added by edits, written after the existing data.
+    pub(crate) added: Vec<u8>,
+    /// Indices of the bufferViews whose byteOffset is relative to `added`.
+    pub(crate) added_views: Vec<usize>,
+}
+
+/// One primitive of the document, as [`GltfDoc::primitives`] lists it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PrimitiveInfo {
+    /// Index of the glTF mesh.
+    pub mesh: usize,
+    /// Index of the primitive in the mesh.
+    pub primitive: usize,
+    /// TRIANGLES, TRIANGLE_STRIP or TRIANGLE_FAN (others are listed with `triangles == false`).
+    pub triangles: bool,
+    /// The primitive has NORMAL.
+    pub has_normal: bool,
+    /// The primitive has TANGENT.
+    pub has_tangent: bool,
+    /// The texture coordinate set tangents belong to: the material's
+    /// `normalTexture.texCoord`, else 0.
+    pub uv_set: u32,
+    /// The primitive has `TEXCOORD_<uv_set>`.
+    pub has_uv_set: bool,
+    /// The primitive's material has a normal texture.
+    pub normal_texture: bool,
+}
+
+/// The geometry of one primitive, in its own vertex numbering.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PrimitiveGeometry {
+    /// POSITION per vertex.
+    pub positions: Vec<[f32; 3]>,
+    /// NORMAL per vertex, when present.
+    pub normals: Option<Vec<[f32; 3]>>,
+    /// TEXCOORD_n (the set asked for) per vertex, V down as stored.
+    pub uvs: Vec<[f32; 2]>,
+    /// TANGENT per vertex, when present.
+    pub tangents: Option<Vec<[f32; 4]>>,
+    /// Triangles (strips and fans converted as glTF defines them), as vertex indices.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+impl GltfDoc {
+    /// Reads a `.glb` or `.gltf` file whole.
+    ///
+    /// External buffers and images are resolved inside the file's folder only
+    /// (see the crate's notes on untrusted files). Refused: documents using
+    /// Draco or meshopt compression (named in the error), invalid documents.
+    pub fn open(path: &Path) -> Result<GltfDoc, MeshError> {
+        let file = path.display().to_string();
+        let bytes = std::fs::read(path).map_err(|source| MeshError::Io { file: file.clone(), action: "cannot read", source })?;
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        Self::from_bytes(&bytes, Some(&dir), &file)
+    }
+
+    /// As [`GltfDoc::open`] from the file's bytes; `base_dir` `None` refuses external files.
+    pub fn from_bytes(bytes: &[u8], base_dir: Option<&Path>, file: &str) -> Result<GltfDoc, MeshError> {
+        let bad = |m: String| MeshError::malformed(file, Location::File, m);
+        let (json_bytes, _) = if bytes.starts_with(b"glTF") {
+            let glb = gltf::Glb::from_slice(bytes).map_err(|e| bad(format!("not a valid GLB container: {e}")))?;
+            (glb.json.into_owned(), glb.bin.map(|b| b.into_owned()))
+        } else {
+            (bytes.to_vec(), None)
+        };
+        let json: Value = serde_json::from_slice(&json_bytes).map_err(|e| bad(format!("not valid JSON: {e}")))?;
+        for key in ["extensionsUsed", "extensionsRequired"] {
+            if let Some(list) = json.get(key).and_then(Value::as_array) {
+                for e in list.iter().filter_map(Value::as_str) {
+                    if GEOMETRY_EXTENSIONS.contains(&e) {
+                        return Err(MeshError::Unsupported {
+                            file: file.into(),
+                            reason: format!(
+                                "{e} (compressed geometry) cannot be carried through: decompress the file first (e.g. `gltf-transform copy`), then add tangents"
+                            ),
+                        });
+                    }
+                }
+            }
+        }
+        let gltf = match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| parse_document(bytes, file))) {
+            Ok(r) => r?,
+            Err(_) => return Err(bad("glTF document rejected (internal panic caught)".into())),
+        };
+        let buffers: Vec<Cow<'static, [u8]>> =
+            load_buffers(&gltf, base_dir, file)?.into_iter().map(|c| Cow::Owned(c.into_owned())).collect();
+        let mut sources = Vec::new();
+        for b in gltf.buffers() {
+            sources.push(match b.source() {
+                gltf::buffer::Source::Bin => BufferSource::Bin,
+                gltf::buffer::Source::Uri(u) if u.starts_with("data:") => BufferSource::DataUri,
+                gltf::buffer::Source::Uri(u) => {
+                    let dir = base_dir.unwrap_or(Path::new("."));
+                    BufferSource::External(crate::uri::resolve(dir, u, file, &format!("buffer {}", b.index()))?.0)
+                }
+            });
+        }
+        let mut images = Vec::new();
+        for im in gltf.images() {
+            if let gltf::image::Source::Uri { uri, .. } = im.source() {
+                if uri.starts_with("data:") {
+                    continue;
+                }
+                let what = format!("image {}", im.index());
+                let dir = base_dir.ok_or_else(|| MeshError::Unsupported {
+                    file: file.into(),
+                    reason: format!("{what}: external image '{uri}' but no base directory given"),
+                })?;
+                images.push((uri.to_string(), crate::uri::resolve(dir, uri, file, &what)?.0));
+            }
+        }
+        Ok(GltfDoc {
+            file: file.to_string(),
+            json,
+            doc: gltf.document,
+            buffers,
+            sources,
+            images,
+            added: Vec::new(),
+            added_views: Vec::new(),
+        })
+    }
+
+    /// The JSON document (as edited so far).
+    pub fn json(&self) -> &Value {
+        &self.json
+    }
+
+    /// Every primitive of every mesh, in order.
+    pub fn primitives(&self) -> Vec<PrimitiveInfo> {
+        let mut out = Vec::new();
+        for m in self.doc.meshes() {
+            for p in m.primitives() {
+                let nt = p.material().normal_texture();
+                let uv_set = nt.as_ref().map_or(0, |t| t.tex_coord());
+                out.push(PrimitiveInfo {
+                    mesh: m.index(),
+                    primitive: p.index(),
+                    triangles: matches!(p.mode(), Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan),
+                    has_normal: p.get(&Semantic::Normals).is_some(),
+                    has_tangent: p.get(&Semantic::Tangents).is_some(),
+                    uv_set,
+                    has_uv_set: p.get(&Semantic::TexCoords(uv_set)).is_some(),
+                    normal_texture: nt.is_some(),
+                });
+            }
+        }
+        out
+    }
+
+    pub(crate) fn primitive(&self, mesh: usize, primitive: usize) -> Result<gltf::Primitive<'_>, MeshError> {
+        self.doc.meshes().nth(mesh).and_then(|m| m.primitives().nth(primitive)).ok_or_else(|| {
+            MeshError::malformed(&self.file, Location::Primitive { mesh, primitive, accessor: None }, "no such primitive")
+        })
+    }
+
+    /// Reads the geometry of a primitive: POSITION, NORMAL, TEXCOORD_`uv_set`,
+    /// TANGENT and the triangles. Errors name the mesh, primitive and accessor.
+    pub fn geometry(&self, mesh: usize, primitive: usize, uv_set: u32) -> Result<PrimitiveGeometry, MeshError> {
+        let p = self.primitive(mesh, primitive)?;
+        let file = self.file.as_str();
+        let loc = |a: Option<usize>| Location::Primitive { mesh, primitive, accessor: a };
+        let pos = p
+            .get(&Semantic::Positions)
+            .ok_or_else(|| MeshError::malformed(file, loc(None), "primitive has no POSITION attribute"))?;
+        let n = pos.count();
+        let floats = |sem: Semantic, dims: Dimensions, what: &'static str| -> Result<Option<Vec<f64>>, MeshError> {
+            let Some(a) = p.get(&sem) else { return Ok(None) };
+            if a.count() != n {
+                return Err(MeshError::malformed(
+                    file,
+                    loc(Some(a.index())),
+                    format!("{what} has {} elements but POSITION has {n}", a.count()),
+                ));
+            }
+            read_floats(&a, dims, &self.buffers, file, loc(Some(a.index())), what).map(Some)
+        };
+        let chunk3 = |v: Vec<f64>| v.chunks_exact(3).map(|c| [c[0] as f32, c[1] as f32, c[2] as f32]).collect::<Vec<_>>();
+        let positions = chunk3(floats(Semantic::Positions, Dimensions::Vec3, "position")?.unwrap_or_default());
+        let normals = floats(Semantic::Normals, Dimensions::Vec3, "normal")?.map(chunk3);
+        let uvs = floats(Semantic::TexCoords(uv_set), Dimensions::Vec2, "texture coordinate")?
+            .map(|v| v.chunks_exact(2).map(|c| [c[0] as f32, c[1] as f32]).collect())
+            .unwrap_or_default();
+        let tangents = floats(Semantic::Tangents, Dimensions::Vec4, "tangent")?
+            .map(|v| v.chunks_exact(4).map(|c| [c[0] as f32, c[1] as f32, c[2] as f32, c[3] as f32]).collect());
+        let idx: Vec<u32> = match p.indices() {
+            Some(a) => {
+                let raw = read_indices(&a, &self.buffers, file, loc(Some(a.index())))?;
+                if let Some(&bad) = raw.iter().find(|&&i| i as usize >= n) {
+                    return Err(MeshError::IndexOutOfRange {
+                        file: file.into(),
+                        location: loc(Some(a.index())),
+                        what: "vertex",
+                        index: bad as i64,
+                        count: n,
+                    });
+                }
+                raw
+            }
+            None => (0..n as u32).collect(),
+        };
+        Ok(PrimitiveGeometry { positions, normals, uvs, tangents, triangles: triangles_of(p.mode(), &idx) })
+    }
+}
+
+/// The triangles of an index list under a glTF mode (strips alternate their
+/// winding, fans pivot on the first vertex, as the specification defines).
+pub(crate) fn triangles_of(mode: Mode, idx: &[u32]) -> Vec<[u32; 3]> {
+    match mode {
+        Mode::Triangles => idx.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect(),
+        Mode::TriangleStrip => (0..idx.len().saturating_sub(2))
+            .map(|i| if i % 2 == 0 { [idx[i], idx[i + 1], idx[i + 2]] } else { [idx[i + 1], idx[i], idx[i + 2]] })
+            .collect(),
+        Mode::TriangleFan => (1..idx.len().saturating_sub(1)).map(|i| [idx[i], idx[i + 1], idx[0]]).collect(),
+        _ => Vec::new(),
+    }
+}
