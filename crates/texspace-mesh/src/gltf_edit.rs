@@ -188,18 +188,55 @@ impl GltfDoc {
         let list = self.json.as_object_mut().expect("checked object").entry("accessors").or_insert(json!([]));
         let list = list.as_array_mut().expect("accessors is an array (validated)");
         if let Some(i) = existing.filter(|i| uses.get(i) == Some(&1)) {
-            if let Some(old) = list.get(i as usize) {
+            if let Some(old) = list.get(i as usize).cloned() {
                 for k in ["name", "extras", "extensions"] {
                     if let Some(v) = old.get(k) {
                         acc[k] = v.clone();
                     }
                 }
-                list[i as usize] = acc;
+                list[i as usize] = acc.clone();
+                self.reuse_view(old.get("bufferView").and_then(Value::as_u64), &acc);
                 return i;
             }
         }
         list.push(acc);
         list.len() as u64 - 1
+    }
+
+    /// An accessor re-pointed from bufferView `old` to the view just
+    /// appended: when nothing else uses `old`, the new view takes its index
+    /// (so no bufferView is left unused) and the appended entry goes.
+    fn reuse_view(&mut self, old: Option<u64>, acc: &Value) {
+        let (Some(old), Some(new)) = (old, acc.get("bufferView").and_then(Value::as_u64)) else { return };
+        let views = self.json["bufferViews"].as_array().map_or(0, Vec::len) as u64;
+        if new + 1 != views || self.added_views.last() != Some(&(new as usize)) || old >= new {
+            return;
+        }
+        let mut uses = 0;
+        let mut count = |v: Option<&Value>| uses += usize::from(v.and_then(Value::as_u64) == Some(old));
+        for a in self.json["accessors"].as_array().into_iter().flatten() {
+            count(a.get("bufferView"));
+            count(a.pointer("/sparse/indices/bufferView"));
+            count(a.pointer("/sparse/values/bufferView"));
+        }
+        for im in self.json["images"].as_array().into_iter().flatten() {
+            count(im.get("bufferView"));
+        }
+        // `uses` counts the old accessor no more (it now names `new`).
+        if uses != 0 {
+            return;
+        }
+        let list = self.json["bufferViews"].as_array_mut().expect("bufferViews array");
+        let moved = list.pop().expect("the appended view");
+        list[old as usize] = moved;
+        self.added_views.pop();
+        self.added_views.push(old as usize);
+        let i = self.json["accessors"].as_array().map_or(0, Vec::len);
+        for a in self.json["accessors"].as_array_mut().into_iter().flatten().take(i) {
+            if a.get("bufferView").and_then(Value::as_u64) == Some(new) {
+                a["bufferView"] = json!(old);
+            }
+        }
     }
 
     /// The elements of an accessor as tightly packed bytes (sparse values
@@ -380,8 +417,14 @@ impl GltfDoc {
                 3 => "VEC3",
                 _ => "VEC4",
             };
-            let acc = json!({ "bufferView": view, "componentType": FLOAT, "count": m, "type": ty });
+            let mut acc = json!({ "bufferView": view, "componentType": FLOAT, "count": m, "type": ty });
             let existing = attributes.get(&a.name).and_then(Value::as_u64);
+            // Replacing an accessor that states its bounds: state the new ones.
+            if existing.is_some_and(|i| self.json["accessors"][i as usize].get("min").is_some()) {
+                let bound = |f: fn(f32, f32) -> f32| (0..nc).map(|c| (0..m).map(|v| vals[v * nc + c]).reduce(f).unwrap_or(0.0)).collect::<Vec<f32>>();
+                acc["min"] = json!(bound(f32::min));
+                acc["max"] = json!(bound(f32::max));
+            }
             attributes[&a.name] = json!(self.put_accessor(existing, &uses, acc));
         }
         let p = self.json.pointer_mut(&prim_ptr).expect("looked up above");
@@ -440,6 +483,7 @@ impl GltfDoc {
             .find(|n| !external_names.contains(n))
             .unwrap_or_else(|| format!("{stem}.texspace-{}.bin", std::process::id()));
         let mut bin_chunk = None;
+        let mut embedded0 = false;
         match (glb, bin_index) {
             (true, Some(b)) => {
                 let (data, base) = extended(b);
@@ -448,6 +492,19 @@ impl GltfDoc {
                     rebase(&mut json, b, base);
                 }
                 bin_chunk = Some(data);
+            }
+            (true, None) if !self.buffers.is_empty() => {
+                // Buffer 0 (a data URI or a file) becomes the BIN chunk: a GLB is self-contained.
+                let (data, base) = extended(0);
+                if let Some(o) = json["buffers"][0].as_object_mut() {
+                    o.remove("uri");
+                }
+                if has_added {
+                    json["buffers"][0]["byteLength"] = json!(data.len());
+                    rebase(&mut json, 0, base);
+                }
+                bin_chunk = Some(data);
+                embedded0 = true;
             }
             (true, None) => {
                 if has_added {
@@ -489,7 +546,7 @@ impl GltfDoc {
         }
         // External files the document names, copied beside the output.
         let mut copies: Vec<(PathBuf, &Path)> = Vec::new();
-        for (i, s) in self.sources.iter().enumerate() {
+        for (i, s) in self.sources.iter().enumerate().skip(usize::from(embedded0)) {
             if let (BufferSource::External(src), Some(uri)) = (s, self.json["buffers"][i]["uri"].as_str()) {
                 copies.push((out_dir.join(crate::uri::percent_decode(uri)), src));
             }
