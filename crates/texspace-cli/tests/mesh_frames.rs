@@ -243,49 +243,56 @@ fn angle_deg(a: [f32; 3], b: [f32; 3]) -> f64 {
 
 #[test]
 fn gltf_tangent_w_matches_the_files_own() {
+    // `--tangent texspace` writes texspace's frames; the file's vertices are
+    // kept (split ones appended), so the comparison is per triangle corner.
+    // (Before issue 11 this went through --remap over a re-indexed mesh.)
     let Some(p) = mesh("khronos/NormalTangentMirrorTest.glb") else { return };
     let d = tempfile::tempdir().unwrap();
-    let (out, remap_p, vnpy) = (d.path().join("out.glb"), d.path().join("r.npy"), d.path().join("v.npy"));
-    ok(bin().arg("frames").arg(&p).arg("--out").arg(&out).arg("--remap").arg(&remap_p));
+    let (out, vnpy, inpy) = (d.path().join("out.glb"), d.path().join("v.npy"), d.path().join("i.npy"));
+    ok(bin().arg("frames").arg(&p).args(["--tangent", "texspace", "--out"]).arg(&out));
     let orig = read_mesh(&p, &ReadOptions::default()).unwrap();
     let back = read_mesh(&out, &ReadOptions::default()).unwrap();
-    let (_, remap) = read_npy::<u32>(&remap_p);
     let file_t = orig.tangents.as_ref().unwrap();
     let gen_t = back.tangents.as_ref().unwrap();
     let normals = back.normals.as_ref().unwrap();
-    assert_eq!(gen_t.len(), remap.len());
+    assert_eq!(orig.triangle_count(), back.triangle_count());
     let mut angles = Vec::new();
-    for (k, g) in gen_t.iter().enumerate() {
-        let f = file_t[remap[k] as usize];
-        assert_eq!(g[3], f[3], "vertex {k} (input {}): generated w {} but the file has {}", remap[k], g[3], f[3]);
-        let n = normals[k];
-        let dotn = g[0] * n[0] + g[1] * n[1] + g[2] * n[2];
-        assert!(dotn.abs() < 1e-5, "vertex {k}: tangent not orthogonal to the normal ({dotn})");
-        angles.push(angle_deg([g[0], g[1], g[2]], [f[0], f[1], f[2]]));
+    for (t, (a, b)) in orig.indices.iter().zip(&back.indices).enumerate() {
+        for k in 0..3 {
+            let (f, g) = (file_t[a[k] as usize], gen_t[b[k] as usize]);
+            assert_eq!(g[3], f[3], "triangle {t} corner {k}: generated w {} but the file has {}", g[3], f[3]);
+            let n = normals[b[k] as usize];
+            let dotn = g[0] * n[0] + g[1] * n[1] + g[2] * n[2];
+            assert!(dotn.abs() < 1e-5, "triangle {t}: tangent not orthogonal to the normal ({dotn})");
+            angles.push(angle_deg([g[0], g[1], g[2]], [f[0], f[1], f[2]]));
+        }
     }
-    assert_eq!(gen_t.iter().filter(|t| t[3] < 0.0).count(), 80);
+    assert_eq!(back.normals, orig.normals, "NORMAL is kept as it was");
     angles.sort_by(|a, b| a.total_cmp(b));
     let q = |p: f64| angles[((angles.len() - 1) as f64 * p).round() as usize];
     eprintln!(
-        "NormalTangentMirrorTest TANGENT angle, generated vs file: median {:.3}°, p90 {:.3}°, max {:.3}° over {} vertices",
+        "NormalTangentMirrorTest TANGENT angle, texspace vs file: median {:.3}°, p90 {:.3}°, max {:.3}° over {} corners",
         q(0.5),
         q(0.9),
         q(1.0),
         angles.len()
     );
     assert!(q(0.5) < 5.0, "median {}", q(0.5));
-    // The custom attributes are the per-vertex rows of M (the same V as stored).
-    ok(bin().arg("frames").arg(&p).args(["--per", "vertex", "--out"]).arg(&vnpy));
+    // The custom attributes are the per-vertex rows of M (the same V as
+    // stored), corner by corner through both numberings.
+    ok(bin().arg("frames").arg(&p).args(["--per", "vertex", "--out"]).arg(&vnpy).arg("--indices-out").arg(&inpy));
     let (_, v) = read_npy::<f32>(&vnpy);
+    let (_, ix) = read_npy::<u32>(&inpy);
     let bytes = std::fs::read(&out).unwrap();
     let dpds = glb_attribute(&bytes, "_TEXSPACE_DPDS").unwrap();
     let dpdt = glb_attribute(&bytes, "_TEXSPACE_DPDT").unwrap();
     let ba = glb_attribute(&bytes, "_TEXSPACE_NORMAL_SCALE").unwrap();
-    assert_eq!(ba.len(), remap.len());
-    for k in 0..remap.len() {
-        assert_eq!(&dpds[3 * k..3 * k + 3], &v[9 * k..9 * k + 3]);
-        assert_eq!(&dpdt[3 * k..3 * k + 3], &v[9 * k + 3..9 * k + 6]);
-        let r2 = &v[9 * k + 6..9 * k + 9];
+    assert_eq!(ba.len(), back.vertex_count());
+    for (c, &r) in ix.iter().enumerate() {
+        let (k, r) = (back.indices[c / 3][c % 3] as usize, r as usize);
+        assert_eq!(&dpds[3 * k..3 * k + 3], &v[9 * r..9 * r + 3]);
+        assert_eq!(&dpdt[3 * k..3 * k + 3], &v[9 * r + 3..9 * r + 6]);
+        let r2 = &v[9 * r + 6..9 * r + 9];
         let len = (r2[0] * r2[0] + r2[1] * r2[1] + r2[2] * r2[2]).sqrt();
         assert!((len - ba[k]).abs() <= 1e-5 * ba[k]);
     }
@@ -311,11 +318,12 @@ fn validator() -> Option<PathBuf> {
 }
 
 const VALIDATE_JS: &str = r#"
-const fs = require('fs');
+const fs = require('fs'), path = require('path');
 const validator = require(process.argv[2]);
 (async () => {
   for (const f of process.argv.slice(3)) {
-    const report = await validator.validateBytes(new Uint8Array(fs.readFileSync(f)), { uri: f, maxIssues: 0 });
+    const report = await validator.validateBytes(new Uint8Array(fs.readFileSync(f)), { uri: f, maxIssues: 0,
+      externalResourceFunction: (u) => Promise.resolve(new Uint8Array(fs.readFileSync(path.join(path.dirname(f), u)))) });
     console.log(JSON.stringify({ file: f, numErrors: report.issues.numErrors, numWarnings: report.issues.numWarnings,
       errors: report.issues.messages.filter(m => m.severity === 0).slice(0, 5),
       warnings: report.issues.messages.filter(m => m.severity === 1).slice(0, 3) }));
@@ -473,7 +481,7 @@ fn bad_input_is_an_error_naming_the_file() {
     assert!(!out.status.success());
     // The tiny mesh round-trips to glb with the SPEC §9 frame.
     let q = d.path().join("tri.glb");
-    ok(bin().arg("frames").arg(&good).arg("--out").arg(&q));
+    ok(bin().arg("frames").arg(&good).args(["--tangent", "texspace", "--out"]).arg(&q));
     let bytes = std::fs::read(&q).unwrap();
     assert_eq!(glb_attribute(&bytes, "_TEXSPACE_DPDS").unwrap(), vec![2.0, 0.0, 0.0, 2.0, 0.0, 0.0, 2.0, 0.0, 0.0]);
     // V flipped to glTF's convention: ∂p/∂t with V down is −(0, 1, 0).
