@@ -338,6 +338,7 @@ fn run_gltf(args: &FramesArgs, path: &std::path::Path, out: &std::path::Path) ->
         loaded.mesh.flip_v();
     }
     mesh_frames::check_writable(&loaded.mesh, out)?;
+    let material = mesh_frames::obj_material(path, loaded.format)?;
     if args.tangent != Tangent::Texspace {
         // OBJ/PLY (or --world) carry no tangents to keep: MikkTSpace's.
         if [args.status.is_some(), args.remap.is_some(), args.indices_out.is_some(), args.signs.is_some()].contains(&true) {
@@ -346,7 +347,7 @@ fn run_gltf(args: &FramesArgs, path: &std::path::Path, out: &std::path::Path) ->
         let (m, fallback) = gltf_tangents::mikktspace_mesh(&loaded.mesh);
         let extra = texspace_mesh::ExtraAttributes::default();
         let sp = mesh_frames::spinner(format!("writing {}", out.display()));
-        let r = if mesh_frames::is_gltf_path(out) == Some(true) { texspace_mesh::write_glb(out, &m, &extra) } else { texspace_mesh::write_gltf_embedded(out, &m, &extra) };
+        let r = texspace_mesh::write_gltf_with_material(out, &m, &extra, material.as_ref());
         sp.finish_and_clear();
         r?;
         eprintln!(
@@ -374,7 +375,7 @@ fn run_gltf(args: &FramesArgs, path: &std::path::Path, out: &std::path::Path) ->
     if let Some(p) = &args.signs {
         outputs.npy(p, &[g.frames.len() as u64], &g.frames.sign)?;
     }
-    mesh_frames::write_gltf(out, &g)?;
+    mesh_frames::write_gltf(out, &g, material.as_ref())?;
     outputs.commit()?;
     eprintln!("{}", describe(&g.summary));
     eprintln!("{}", describe_vertices(loaded.mesh.vertex_count(), &g.frames));

@@ -134,16 +134,34 @@ pub fn gltf_output(mesh: &Mesh, opts: &BatchOptions) -> Result<GltfOutput> {
     Ok(GltfOutput { mesh: out, extra, frames: vf, summary })
 }
 
-/// Write `.glb` or `.gltf` (embedded buffer) by the extension, atomically.
-pub fn write_gltf(path: &Path, g: &GltfOutput) -> Result<()> {
+/// Write `.glb` or `.gltf` (embedded buffer) by the extension, atomically,
+/// with an OBJ's material when given.
+pub fn write_gltf(path: &Path, g: &GltfOutput, material: Option<&texspace_mesh::ObjMaterial>) -> Result<()> {
     let pb = spinner(format!("writing {}", path.display()));
-    let r = if is_gltf_path(path) == Some(true) {
-        texspace_mesh::write_glb(path, &g.mesh, &g.extra)
-    } else {
-        texspace_mesh::write_gltf_embedded(path, &g.mesh, &g.extra)
-    };
+    let r = texspace_mesh::write_gltf_with_material(path, &g.mesh, &g.extra, material);
     pb.finish_and_clear();
     r.map_err(anyhow::Error::new)
+}
+
+/// The material of an OBJ file (its .mtl), with a note of what was found.
+pub fn obj_material(path: &Path, format: Format) -> Result<Option<texspace_mesh::ObjMaterial>> {
+    if format != Format::Obj {
+        return Ok(None);
+    }
+    let bytes = std::fs::read(path).with_context(|| format!("{}: cannot read", path.display()))?;
+    let m = texspace_mesh::read_obj_material(path, &bytes)?;
+    if let Some(m) = &m {
+        let name = |p: &Option<std::path::PathBuf>| p.as_ref().and_then(|p| p.file_name()).map_or("none".to_string(), |n| n.to_string_lossy().into_owned());
+        eprintln!(
+            "note: {}: material '{}' written as glTF (base colour map {}, normal map {})",
+            path.display(),
+            m.name,
+            name(&m.diffuse_map),
+            name(&m.normal_map)
+        );
+        m.notes.iter().for_each(|n| eprintln!("note: {n}"));
+    }
+    Ok(m)
 }
 
 /// `Some(true)` for `.glb`, `Some(false)` for `.gltf`, `None` otherwise.

@@ -525,3 +525,61 @@ fn a_gltf_with_every_feature_comes_back_whole() {
         }
     }
 }
+
+/// The image bytes a material's texture slot names (embedded by bufferView).
+fn texture_bytes(a: &Asset, slot: &Value) -> Vec<u8> {
+    let tex = &a.json["textures"][slot["index"].as_u64().unwrap() as usize];
+    let img = &a.json["images"][tex["source"].as_u64().unwrap() as usize];
+    view_bytes(a, img["bufferView"].as_u64().unwrap() as usize).to_vec()
+}
+
+#[test]
+fn an_obj_material_becomes_a_gltf_material() {
+    let d = tempfile::tempdir().unwrap();
+    let dir = d.path().join("obj");
+    std::fs::create_dir_all(dir.join("maps")).unwrap();
+    png(&dir.join("maps/albedo.png"), [10, 200, 30]);
+    png(&dir.join("maps/normal.png"), [128, 128, 255]);
+    std::fs::write(dir.join("quad.mtl"), "newmtl other\nKd 1 0 0\nnewmtl skin\nKd 0.5 0.25 1.0\nmap_Kd maps/albedo.png\nnorm -bm 1.0 maps/normal.png\n").unwrap();
+    let obj = "mtllib quad.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl skin\nf 1/1 2/2 3/3 4/4\n";
+    std::fs::write(dir.join("quad.obj"), obj).unwrap();
+    let pkg = validator();
+    for (ext, mode) in [("glb", "keep"), ("gltf", "texspace")] {
+        let out = d.path().join(format!("quad.{ext}"));
+        let err = ok(bin().arg("frames").arg(dir.join("quad.obj")).args(["--tangent", mode, "--out"]).arg(&out));
+        assert!(err.contains("material 'skin'"), "{err}");
+        let a = load(&out);
+        let m = &a.json["materials"][0];
+        assert_eq!(m["name"], "skin");
+        assert_eq!(m["pbrMetallicRoughness"]["baseColorFactor"], json!([0.5, 0.25, 1.0, 1.0]));
+        assert_eq!(texture_bytes(&a, &m["pbrMetallicRoughness"]["baseColorTexture"]), std::fs::read(dir.join("maps/albedo.png")).unwrap());
+        assert_eq!(texture_bytes(&a, &m["normalTexture"]), std::fs::read(dir.join("maps/normal.png")).unwrap());
+        assert_eq!(a.json["meshes"][0]["primitives"][0]["material"], 0);
+        if let Some(pkg) = &pkg {
+            let msgs = messages(pkg, &out);
+            assert!(msgs.iter().all(|m| m.2 > 1), "{ext}: validator errors or warnings {msgs:?}");
+            assert!(!msgs.iter().any(|m| m.0 == "UNUSED_MESH_TANGENT"), "{ext}: the normal map uses TANGENT: {msgs:?}");
+        }
+    }
+    // The .mtl and its images are read inside the OBJ's folder only.
+    std::fs::write(d.path().join("outside.png"), b"\x89PNG\r\n\x1a\n").unwrap();
+    for (mtl, uri) in [("newmtl skin\nmap_Kd ../outside.png\n", "../outside.png"), ("newmtl skin\nnorm /etc/passwd\n", "/etc/passwd")] {
+        std::fs::write(dir.join("quad.mtl"), mtl).unwrap();
+        let out = bin().arg("frames").arg(dir.join("quad.obj")).arg("--out").arg(d.path().join("x.glb")).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && err.contains(uri) && err.contains("quad.obj"), "{err}");
+    }
+}
+
+#[test]
+fn bob_comes_with_its_texture() {
+    let Some(p) = shared_mesh("bob/bob_tri.obj") else { return };
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("bob.glb");
+    ok(bin().arg("frames").arg(&p).arg("--out").arg(&out));
+    let a = load(&out);
+    let m = &a.json["materials"][0];
+    assert_eq!(m["name"], "feathers");
+    let want = std::fs::read(p.parent().unwrap().join("bob_diffuse.png")).unwrap();
+    assert_eq!(texture_bytes(&a, &m["pbrMetallicRoughness"]["baseColorTexture"]), want);
+}

@@ -8,6 +8,7 @@ use serde_json::{json, Value};
 
 use crate::error::{Location, MeshError};
 use crate::mesh::Mesh;
+use crate::mtl::ObjMaterial;
 
 /// Values of one custom per-vertex attribute (one entry per vertex).
 #[derive(Debug, Clone, PartialEq)]
@@ -102,6 +103,74 @@ pub fn write_gltf_embedded(
     let file = path.display().to_string();
     let bytes = build(mesh, extra, &file)?.into_embedded_gltf();
     write_atomic(path, &bytes)
+}
+
+/// Writes `mesh` as [`write_glb`] (`path` ending in `.glb`) or
+/// [`write_gltf_embedded`] (otherwise) would, with `material` (an OBJ's, see
+/// [`crate::read_obj_material`]) as the glTF material of every primitive:
+/// `Kd` as baseColorFactor, `map_Kd` as baseColorTexture, the normal map as
+/// normalTexture, metallicFactor 0; the images (PNG or JPEG) embedded.
+pub fn write_gltf_with_material(
+    path: &Path,
+    mesh: &Mesh,
+    extra: &ExtraAttributes,
+    material: Option<&ObjMaterial>,
+) -> Result<(), MeshError> {
+    let file = path.display().to_string();
+    let mut built = build(mesh, extra, &file)?;
+    if let Some(m) = material {
+        add_material(&mut built, m, &file)?;
+    }
+    let glb = path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("glb"));
+    let bytes = if glb { built.into_glb() } else { built.into_embedded_gltf() };
+    write_atomic(path, &bytes)
+}
+
+/// Adds an OBJ material (images embedded as bufferViews) used by every primitive.
+fn add_material(b: &mut Built, m: &ObjMaterial, file: &str) -> Result<(), MeshError> {
+    let mut images = Vec::new();
+    let mut textures = Vec::new();
+    let mut texture = |b: &mut Built, path: &Path| -> Result<usize, MeshError> {
+        let bytes = std::fs::read(path).map_err(|source| MeshError::Io { file: path.display().to_string(), action: "cannot read", source })?;
+        let mime = crate::mtl::image_mime(&bytes).ok_or_else(|| MeshError::Unsupported {
+            file: file.into(),
+            reason: format!("{}: not a PNG or JPEG image (glTF core takes only those)", path.display()),
+        })?;
+        while b.bin.len() % 4 != 0 {
+            b.bin.push(0);
+        }
+        let views = b.json["bufferViews"].as_array_mut().expect("built with bufferViews");
+        views.push(json!({ "buffer": 0, "byteOffset": b.bin.len(), "byteLength": bytes.len() }));
+        let view = views.len() - 1;
+        b.bin.extend_from_slice(&bytes);
+        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        images.push(json!({ "bufferView": view, "mimeType": mime, "name": name }));
+        textures.push(json!({ "source": images.len() - 1, "sampler": 0 }));
+        Ok(textures.len() - 1)
+    };
+    let mut pbr = json!({ "metallicFactor": 0.0 });
+    if let Some(kd) = m.diffuse {
+        pbr["baseColorFactor"] = json!([kd[0], kd[1], kd[2], 1.0]);
+    }
+    if let Some(p) = &m.diffuse_map {
+        pbr["baseColorTexture"] = json!({ "index": texture(b, p)? });
+    }
+    let mut mat = json!({ "name": m.name, "pbrMetallicRoughness": pbr });
+    if let Some(p) = &m.normal_map {
+        mat["normalTexture"] = json!({ "index": texture(b, p)? });
+    }
+    b.json["materials"] = json!([mat]);
+    if !textures.is_empty() {
+        b.json["textures"] = json!(textures);
+        b.json["images"] = json!(images);
+        b.json["samplers"] = json!([{ "wrapS": 10497, "wrapT": 10497 }]);
+    }
+    for mesh in b.json["meshes"].as_array_mut().into_iter().flatten() {
+        for p in mesh["primitives"].as_array_mut().into_iter().flatten() {
+            p["material"] = json!(0);
+        }
+    }
+    Ok(())
 }
 
 /// The bytes [`write_glb`] would write (for tests and in-memory use).

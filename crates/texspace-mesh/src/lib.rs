@@ -40,6 +40,7 @@ mod gltf_read;
 mod gltf_write;
 mod mesh;
 mod mikk;
+mod mtl;
 mod obj;
 mod ply;
 mod topology;
@@ -53,8 +54,9 @@ pub use gltf_doc::{GltfDoc, PrimitiveGeometry, PrimitiveInfo};
 pub use gltf_edit::{CornerAttribute, EditReport};
 pub use gltf_read::read_gltf;
 pub use mikk::{mikktspace_corners, MikkTangents};
+pub use mtl::{read_obj_material, ObjMaterial};
 pub use gltf_write::{
-    glb_bytes, gltf_embedded_bytes, write_glb, write_gltf_embedded, AttributeValues,
+    glb_bytes, gltf_embedded_bytes, write_glb, write_gltf_embedded, write_gltf_with_material, AttributeValues,
     CustomAttribute, ExtraAttributes,
 };
 pub use mesh::{Mesh, Primitive, ReadOptions};
