@@ -62,7 +62,7 @@ pub struct PrimitiveInfo {
     /// The primitive has TANGENT.
     pub has_tangent: bool,
     /// The texture coordinate set tangents belong to: the material's
-    /// `normalTexture.texCoord`, else 0.
+    /// `normalTexture.texCoord` (or its `KHR_texture_transform` override), else 0.
     pub uv_set: u32,
     /// The primitive has `TEXCOORD_<uv_set>`.
     pub has_uv_set: bool,
@@ -176,7 +176,11 @@ impl GltfDoc {
         for m in self.doc.meshes() {
             for p in m.primitives() {
                 let nt = p.material().normal_texture();
-                let uv_set = nt.as_ref().map_or(0, |t| t.tex_coord());
+                // KHR_texture_transform may name another set for the normal map.
+                let over = p.material().index().and_then(|i| {
+                    self.json.pointer(&format!("/materials/{i}/normalTexture/extensions/KHR_texture_transform/texCoord"))?.as_u64()
+                });
+                let uv_set = over.map(|t| t as u32).unwrap_or_else(|| nt.as_ref().map_or(0, |t| t.tex_coord()));
                 out.push(PrimitiveInfo {
                     mesh: m.index(),
                     primitive: p.index(),
