@@ -11,48 +11,16 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use texspace_mesh::{read_mesh, Mesh, ReadOptions};
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_texspace"))
-}
+mod common;
+use common::{bin, ok, shared_mesh as mesh};
 
-fn mesh(rel: &str) -> Option<PathBuf> {
-    let dir = match std::env::var_os("TEXSPACE_SHARED") {
-        Some(d) => PathBuf::from(d),
-        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"),
-    };
-    let p = dir.join("data/meshes").join(rel);
-    if p.is_file() {
-        Some(p)
-    } else {
-        eprintln!("SKIP: {} is missing (shared test data; set TEXSPACE_SHARED)", p.display());
-        None
-    }
-}
-
-fn ok(cmd: &mut Command) -> String {
-    let out = cmd.output().unwrap();
-    let err = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert!(out.status.success(), "{cmd:?} failed: {err}");
-    err
-}
-
-/// The npm `mikktspace` package, installed under the target dir; `None` with a reason.
 fn reference() -> Option<PathBuf> {
-    if Command::new("node").arg("--version").output().map(|o| !o.status.success()).unwrap_or(true) {
-        eprintln!("SKIP: node is not available; the MikkTSpace reference comparison did not run");
-        return None;
-    }
-    let prefix = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("mikktspace-npm");
-    let pkg = prefix.join("node_modules/mikktspace");
-    if !pkg.join("package.json").is_file() {
-        let status = Command::new("npm").args(["install", "--no-audit", "--no-fund", "--prefix"]).arg(&prefix).arg("mikktspace@1").status();
-        if !matches!(status, Ok(s) if s.success()) || !pkg.join("package.json").is_file() {
-            eprintln!("SKIP: could not install the mikktspace npm package ({status:?}); reference comparison did not run");
-            return None;
-        }
-    }
-    Some(pkg)
+    common::npm_package("mikktspace", "mikktspace@1", "the MikkTSpace reference comparison")
 }
+
+
+
+
 
 const REF_JS: &str = r#"
 const fs = require('fs');

@@ -20,30 +20,15 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_texspace"))
+mod common;
+use common::{bin, ok, shared_mesh};
+
+fn validator() -> Option<PathBuf> {
+    common::npm_package("gltf-validator", "gltf-validator", "the Khronos glTF validator part")
 }
 
-fn shared_mesh(rel: &str) -> Option<PathBuf> {
-    let dir = match std::env::var_os("TEXSPACE_SHARED") {
-        Some(d) => PathBuf::from(d),
-        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"),
-    };
-    let p = dir.join("data/meshes").join(rel);
-    if p.is_file() {
-        Some(p)
-    } else {
-        eprintln!("SKIP: {} is missing (shared test data; set TEXSPACE_SHARED)", p.display());
-        None
-    }
-}
 
-fn ok(cmd: &mut Command) -> String {
-    let out = cmd.output().unwrap();
-    let err = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert!(out.status.success(), "{cmd:?} failed: {err}");
-    err
-}
+
 
 struct Asset {
     json: Value,
@@ -268,23 +253,6 @@ fn check_roundtrip(input: &Path, output: &Path, extra: &[&str], replaces_tangent
     tangents_added
 }
 
-/// Node and the gltf-validator npm package, installed under the target dir.
-fn validator() -> Option<PathBuf> {
-    if Command::new("node").arg("--version").output().map(|o| !o.status.success()).unwrap_or(true) {
-        eprintln!("SKIP: node is not available; the Khronos glTF validator part did not run");
-        return None;
-    }
-    let prefix = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("gltf-validator-npm");
-    let pkg = prefix.join("node_modules/gltf-validator");
-    if !pkg.join("package.json").is_file() {
-        let status = Command::new("npm").args(["install", "--no-audit", "--no-fund", "--prefix"]).arg(&prefix).arg("gltf-validator").status();
-        if !matches!(status, Ok(s) if s.success()) || !pkg.join("package.json").is_file() {
-            eprintln!("SKIP: could not install the gltf-validator npm package ({status:?}); validator part did not run");
-            return None;
-        }
-    }
-    Some(pkg)
-}
 
 const VALIDATE_JS: &str = r#"
 const fs = require('fs'), path = require('path');
