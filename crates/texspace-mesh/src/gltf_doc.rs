@@ -100,6 +100,13 @@ impl GltfDoc {
 
     /// As [`GltfDoc::open`] from the file's bytes; `base_dir` `None` refuses external files.
     pub fn from_bytes(bytes: &[u8], base_dir: Option<&Path>, file: &str) -> Result<GltfDoc, MeshError> {
+        // The gltf crate unwraps on some values its validation lets through.
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| Self::from_bytes_inner(bytes, base_dir, file))).unwrap_or_else(|_| {
+            Err(MeshError::malformed(file, Location::File, "glTF document rejected (internal panic caught)"))
+        })
+    }
+
+    fn from_bytes_inner(bytes: &[u8], base_dir: Option<&Path>, file: &str) -> Result<GltfDoc, MeshError> {
         let bad = |m: String| MeshError::malformed(file, Location::File, m);
         let (json_bytes, _) = if bytes.starts_with(b"glTF") {
             let glb = gltf::Glb::from_slice(bytes).map_err(|e| bad(format!("not a valid GLB container: {e}")))?;
@@ -122,10 +129,7 @@ impl GltfDoc {
                 }
             }
         }
-        let gltf = match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| parse_document(bytes, file))) {
-            Ok(r) => r?,
-            Err(_) => return Err(bad("glTF document rejected (internal panic caught)".into())),
-        };
+        let gltf = parse_document(bytes, file)?;
         let buffers: Vec<Cow<'static, [u8]>> =
             load_buffers(&gltf, base_dir, file)?.into_iter().map(|c| Cow::Owned(c.into_owned())).collect();
         let mut sources = Vec::new();
@@ -140,12 +144,13 @@ impl GltfDoc {
             });
         }
         let mut images = Vec::new();
-        for im in gltf.images() {
-            if let gltf::image::Source::Uri { uri, .. } = im.source() {
+        // From the JSON: the gltf crate's image source unwraps on a bad image.
+        for (i, im) in json.get("images").and_then(Value::as_array).into_iter().flatten().enumerate() {
+            if let Some(uri) = im.get("uri").and_then(Value::as_str) {
                 if uri.starts_with("data:") {
                     continue;
                 }
-                let what = format!("image {}", im.index());
+                let what = format!("image {i}");
                 let dir = base_dir.ok_or_else(|| MeshError::Unsupported {
                     file: file.into(),
                     reason: format!("{what}: external image '{uri}' but no base directory given"),

@@ -350,7 +350,11 @@ impl GltfDoc {
                         continue;
                     }
                     let Some(ai) = acc.as_u64() else { continue };
-                    let (bytes, esize) = doc.element_bytes(ai as usize, doc.loc(mesh, primitive, Some(ai as usize)))?;
+                    let loc = doc.loc(mesh, primitive, Some(ai as usize));
+                    let (bytes, esize) = doc.element_bytes(ai as usize, loc.clone())?;
+                    if bytes.len() < n * esize {
+                        return Err(MeshError::malformed(&doc.file, loc, format!("{name} has fewer elements than POSITION ({n})")));
+                    }
                     let stride = esize.div_ceil(4) * 4;
                     let mut data = Vec::with_capacity(m * stride);
                     for &s in &source {
