@@ -1,0 +1,98 @@
+//! `GltfDoc` on hand-built documents: compressed geometry is refused naming
+//! the extension; an edit without splits leaves every original byte and
+//! object; a split duplicates the other attributes; `Mesh::with_corner_tangents`.
+
+use serde_json::json;
+use texspace_mesh::{glb_bytes, read_obj, AttributeValues, CornerAttribute, ExtraAttributes, GltfDoc, ReadOptions};
+
+fn quad_glb() -> Vec<u8> {
+    let obj = b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvn 0 0 1\nf 1/1/1 2/2/1 3/3/1 4/4/1\n";
+    let quad = read_obj(obj, "q", &ReadOptions::default()).unwrap();
+    glb_bytes(&quad, &ExtraAttributes::default()).unwrap()
+}
+
+/// The GLB's JSON with `f` applied, as a .gltf with the BIN as a data URI.
+fn edited(f: impl FnOnce(&mut serde_json::Value)) -> Vec<u8> {
+    let raw = quad_glb();
+    let glb = gltf::Glb::from_slice(&raw).unwrap();
+    let mut json: serde_json::Value = serde_json::from_slice(&glb.json).unwrap();
+    use base64::Engine as _;
+    let uri = format!("data:application/octet-stream;base64,{}", base64::engine::general_purpose::STANDARD.encode(glb.bin.unwrap()));
+    json["buffers"][0]["uri"] = json!(uri);
+    f(&mut json);
+    serde_json::to_vec(&json).unwrap()
+}
+
+#[test]
+fn compressed_geometry_is_refused_naming_the_extension() {
+    for ext in ["KHR_draco_mesh_compression", "EXT_meshopt_compression"] {
+        let bytes = edited(|j| j["extensionsUsed"] = json!([ext]));
+        let e = GltfDoc::from_bytes(&bytes, None, "c.gltf").unwrap_err().to_string();
+        assert!(e.contains(ext) && e.contains("c.gltf"), "{e}");
+    }
+}
+
+fn tangents(doc: &GltfDoc, w: impl Fn(usize) -> f32) -> (texspace_mesh::PrimitiveGeometry, Vec<CornerAttribute>) {
+    let g = doc.geometry(0, 0, 0).unwrap();
+    let corners = (0..g.triangles.len() * 3).map(|c| [1.0, 0.0, 0.0, w(c)]).collect();
+    (g, vec![CornerAttribute { name: "TANGENT".into(), values: AttributeValues::Vec4(corners) }])
+}
+
+#[test]
+fn an_edit_without_splits_only_appends() {
+    let bytes = edited(|j| j["asset"]["extras"] = json!({ "keep": "me" }));
+    let mut doc = GltfDoc::from_bytes(&bytes, None, "q.gltf").unwrap();
+    let before = doc.json().clone();
+    let (g, attrs) = tangents(&doc, |_| 1.0);
+    let r = doc.set_corner_attributes(0, 0, &g, &attrs).unwrap();
+    assert_eq!((r.vertices_before, r.vertices_after), (4, 4));
+    let after = doc.json();
+    for k in ["asset", "nodes", "scenes", "buffers"] {
+        assert_eq!(after[k], before[k], "{k}");
+    }
+    let nacc = before["accessors"].as_array().unwrap().len();
+    assert_eq!(after["accessors"].as_array().unwrap()[..nacc], before["accessors"].as_array().unwrap()[..]);
+    let prim = &after["meshes"][0]["primitives"][0];
+    assert_eq!(prim["attributes"]["TANGENT"], json!(nacc));
+    assert_eq!(prim["indices"], before["meshes"][0]["primitives"][0]["indices"]);
+}
+
+#[test]
+fn a_split_duplicates_the_other_attributes() {
+    let mut doc = GltfDoc::from_bytes(&edited(|_| {}), None, "q.gltf").unwrap();
+    // Triangle 1's corners get w = −1: vertices 0 and 2 (shared) split.
+    let (g, attrs) = tangents(&doc, |c| if c >= 3 { -1.0 } else { 1.0 });
+    let r = doc.set_corner_attributes(0, 0, &g, &attrs).unwrap();
+    assert_eq!((r.vertices_before, r.vertices_after), (4, 6));
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("s.glb");
+    doc.write(&out).unwrap();
+    let back = GltfDoc::open(&out).unwrap();
+    let h = back.geometry(0, 0, 0).unwrap();
+    assert_eq!(h.positions.len(), 6);
+    for (t, (a, b)) in g.triangles.iter().zip(&h.triangles).enumerate() {
+        for k in 0..3 {
+            let (i, j) = (a[k] as usize, b[k] as usize);
+            assert_eq!(g.positions[i], h.positions[j], "triangle {t}");
+            assert_eq!(g.uvs[i], h.uvs[j]);
+            assert_eq!(g.normals.as_ref().unwrap()[i], h.normals.as_ref().unwrap()[j]);
+            assert_eq!(h.tangents.as_ref().unwrap()[j][3], if t == 1 { -1.0 } else { 1.0 });
+        }
+    }
+}
+
+#[test]
+fn mesh_with_corner_tangents_splits_where_corners_differ() {
+    let obj = b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3 4/4\n";
+    let m = read_obj(obj, "q", &ReadOptions::default()).unwrap();
+    let corners: Vec<[f32; 4]> = (0..6).map(|c| [1.0, 0.0, 0.0, if c >= 3 { -1.0 } else { 1.0 }]).collect();
+    let s = m.with_corner_tangents(&corners);
+    assert_eq!(s.vertex_count(), 6);
+    s.validate("q").unwrap();
+    for (t, (a, b)) in m.indices.iter().zip(&s.indices).enumerate() {
+        for k in 0..3 {
+            assert_eq!(m.positions[a[k] as usize], s.positions[b[k] as usize]);
+            assert_eq!(s.tangents.as_ref().unwrap()[b[k] as usize], corners[3 * t + k]);
+        }
+    }
+}
