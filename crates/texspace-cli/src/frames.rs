@@ -102,9 +102,10 @@ pub struct FramesArgs {
     #[arg(long, value_enum)]
     pub precision: Option<Precision>,
     /// Write (T, 3, 3) row-major matrices here (per vertex: (V', 3, 3) with
-    /// rows ∂p/∂s, ∂p/∂t, (b/a)·n̂). A .glb or .gltf name writes the
-    /// re-indexed mesh with TANGENT and the _TEXSPACE_DPDS, _TEXSPACE_DPDT,
-    /// _TEXSPACE_NORMAL_SCALE attributes instead (mesh input only).
+    /// rows ∂p/∂s, ∂p/∂t, (b/a)·n̂). A .glb or .gltf name writes glTF
+    /// instead (mesh input only): a glTF input comes back whole with TANGENT
+    /// added (see --tangent); OBJ/PLY input becomes a new glTF with NORMAL,
+    /// TANGENT and the OBJ's material.
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// glTF output: which TANGENT. keep: a primitive's own TANGENT stays, the
