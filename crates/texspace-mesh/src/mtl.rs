@@ -83,17 +83,11 @@ pub fn read_obj_material(obj_path: &Path, obj_bytes: &[u8]) -> Result<Option<Obj
             "Kd" => {
                 let v: Vec<f32> = rest.split_whitespace().filter_map(|x| x.parse().ok()).collect();
                 if let [r, g, b] = v[..] {
-                    if [r, g, b].iter().all(|c| c.is_finite()) {
-                        m.diffuse = Some([r, g, b].map(|c| c.clamp(0.0, 1.0)));
-                    }
+                    m.diffuse = [r, g, b].iter().all(|c| c.is_finite()).then(|| [r, g, b].map(|c| c.clamp(0.0, 1.0)));
                 }
             }
             "map_Kd" => m.diffuse_map = image("map_Kd")?,
-            "norm" | "bump" | "map_Bump" | "map_bump" => {
-                if m.normal_map.is_none() {
-                    m.normal_map = image(key)?;
-                }
-            }
+            "norm" | "bump" | "map_Bump" | "map_bump" if m.normal_map.is_none() => m.normal_map = image(key)?,
             _ => {}
         }
     }
