@@ -1,7 +1,10 @@
 //! Mesh input/output for texspace: glTF 2.0 (`.gltf`, `.glb`), Wavefront OBJ
 //! and PLY readers producing one [`Mesh`] type with per-vertex texture
 //! coordinates, welded position ids for finding UV seams, edge
-//! [`Topology`] helpers, and a glTF writer for texspace's results.
+//! [`Topology`] helpers, a glTF writer for texspace's results
+//! ([`write_glb`], with an OBJ's material: [`write_gltf_with_material`]),
+//! and [`GltfDoc`]: a glTF kept whole, to which attributes such as TANGENT
+//! ([`mikktspace_corners`]) are added without changing anything else.
 //!
 //! This crate only moves data in and out; it does not depend on the texspace
 //! core. Readers never panic: every malformed input gives a [`MeshError`]
@@ -27,6 +30,9 @@
 //!   validator requires unit vectors).
 //! * Empty meshes read fine (zero triangles) but cannot be written (glTF
 //!   accessors need at least one element).
+//! * External glTF buffers and images (and an OBJ's `.mtl` and maps) are
+//!   read only when they resolve inside the file's folder and are regular
+//!   files; a buffer no longer than its `byteLength`.
 //! * A glTF accessor without a buffer view (all zeros, optionally sparse) is
 //!   limited to 2^20 elements, so a tiny file cannot demand gigabytes.
 
