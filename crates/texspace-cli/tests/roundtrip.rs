@@ -3,8 +3,9 @@
 //! file (SOURCES.md lists their quirks) and on a generated glTF with every
 //! feature (two scenes, nested TRS and matrix nodes, a skin, animations,
 //! morph targets, two UV sets with a mirrored normal-map set, vertex
-//! colours, a camera, KHR_materials_* and KHR_texture_transform, extras,
-//! external .bin and images, accessors shared by two primitives).
+//! colours interleaved with texture coordinates, a sparse morph target, a
+//! camera, KHR_materials_* and KHR_texture_transform, extras, external .bin
+//! and images, accessors shared by two primitives).
 //!
 //! Both files are parsed here independently of the writer (GLB chunks, data
 //! URIs and external files by hand) and compared: the JSON documents
@@ -94,8 +95,20 @@ fn element_size(acc: &Value) -> usize {
 /// Element `i` of accessor `acc`, as stored.
 fn element(a: &Asset, acc: u64, i: usize) -> Vec<u8> {
     let ac = &a.json["accessors"][acc as usize];
-    assert!(ac.get("sparse").is_none(), "sparse accessors are not in these files");
     let es = element_size(ac);
+    if let Some(sp) = ac.get("sparse") {
+        // Sparse: the substituted value where the index list names `i`.
+        let (ix, vals) = (&sp["indices"], &sp["values"]);
+        let isz = if ix["componentType"] == 5121 { 1 } else if ix["componentType"] == 5123 { 2 } else { 4 };
+        let ib = &view_bytes(a, ix["bufferView"].as_u64().unwrap() as usize)[ix["byteOffset"].as_u64().unwrap_or(0) as usize..];
+        let vb = &view_bytes(a, vals["bufferView"].as_u64().unwrap() as usize)[vals["byteOffset"].as_u64().unwrap_or(0) as usize..];
+        for k in 0..sp["count"].as_u64().unwrap() as usize {
+            let t = ib[k * isz..(k + 1) * isz].iter().rev().fold(0usize, |s, &b| (s << 8) | b as usize);
+            if t == i {
+                return vb[k * es..(k + 1) * es].to_vec();
+            }
+        }
+    }
     let Some(v) = ac["bufferView"].as_u64() else { return vec![0; es] };
     let stride = a.json["bufferViews"][v as usize]["byteStride"].as_u64().map_or(es, |s| s as usize);
     let o = ac["byteOffset"].as_u64().unwrap_or(0) as usize + i * stride;
@@ -170,8 +183,10 @@ fn check_roundtrip(input: &Path, output: &Path, extra: &[&str], replaces_tangent
     let mut views_moved = BTreeSet::new();
     let mut views_other = BTreeSet::new();
     for (i, acc) in ba.iter().enumerate() {
-        if let Some(v) = acc["bufferView"].as_u64() {
-            if prim_accessors.contains(&(i as u64)) { views_moved.insert(v) } else { views_other.insert(v) };
+        for path in ["/bufferView", "/sparse/indices/bufferView", "/sparse/values/bufferView"] {
+            if let Some(v) = acc.pointer(path).and_then(Value::as_u64) {
+                if prim_accessors.contains(&(i as u64)) { views_moved.insert(v) } else { views_other.insert(v) };
+            }
         }
     }
     for im in b.json["images"].as_array().into_iter().flatten() {
@@ -268,9 +283,13 @@ const validator = require(process.argv[2]);
 "#;
 
 fn messages(pkg: &Path, f: &Path) -> BTreeSet<(String, String, i64)> {
-    let js = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("roundtrip-validate.js");
+    // One script file per call: tests run in parallel.
+    static N: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let k = N.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let js = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("roundtrip-validate-{}-{k}.js", std::process::id()));
     std::fs::write(&js, VALIDATE_JS).unwrap();
     let out = Command::new("node").arg(&js).arg(pkg).arg(f).output().unwrap();
+    let _ = std::fs::remove_file(&js);
     assert!(out.status.success(), "validator: {}", String::from_utf8_lossy(&out.stderr));
     let v: Vec<(String, String, i64)> = serde_json::from_slice(&out.stdout).unwrap();
     v.into_iter().collect()
@@ -386,10 +405,29 @@ fn write_every_feature(dir: &Path) -> PathBuf {
     let uv1: Vec<f32> = (0..6).flat_map(|i| [((i % 3) as f32 - 1.0).abs(), 1.0 - (i / 3) as f32]).collect();
     let p = b.floats(&pos, "VEC3", 6, Some(34962), true);
     let n = b.floats(&nrm, "VEC3", 6, Some(34962), false);
-    let t0 = b.floats(&uv0, "VEC2", 6, Some(34962), false);
+    // TEXCOORD_0 and COLOR_0 interleaved in one view (byteStride 12).
+    let inter: Vec<u8> = (0..6)
+        .flat_map(|i| {
+            let mut e: Vec<u8> = uv0[2 * i..2 * i + 2].iter().flat_map(|x| x.to_le_bytes()).collect();
+            e.extend([40 * i as u8, 255 - 40 * i as u8, 7, 255]);
+            e
+        })
+        .collect();
+    let t0 = b.add(&inter, Some(34962), json!({ "componentType": 5126, "count": 6, "type": "VEC2" }));
+    let view = b.views.len() - 1;
+    b.views[view]["byteStride"] = json!(12);
+    b.accessors.push(json!({ "bufferView": view, "byteOffset": 8, "componentType": 5121, "normalized": true, "count": 6, "type": "VEC4" }));
+    let c0 = b.accessors.len() - 1;
+    // A sparse morph target: zeros but for vertices 2 and 4.
+    let si = b.add(&[2u8, 0, 4, 0], None, json!({}));
+    b.accessors.pop();
+    let sv = b.floats(&[0.0, 0.5, 0.0, 0.0, 0.0, -0.5], "VEC3", 2, None, false);
+    b.accessors.pop();
+    b.accessors.push(json!({ "componentType": 5126, "count": 6, "type": "VEC3", "min": [0.0, 0.0, -0.5], "max": [0.0, 0.5, 0.0],
+        "sparse": { "count": 2, "indices": { "bufferView": b.views.len() - 2, "componentType": 5123 }, "values": { "bufferView": b.views.len() - 1 } } }));
+    let sparse = b.accessors.len() - 1;
+    let _ = (si, sv);
     let t1 = b.floats(&uv1, "VEC2", 6, Some(34962), false);
-    let col: Vec<u8> = (0..6).flat_map(|i| [40 * i as u8, 255 - 40 * i as u8, 7, 255]).collect();
-    let c0 = b.add(&col, Some(34962), json!({ "componentType": 5121, "normalized": true, "count": 6, "type": "VEC4" }));
     let joints = b.add(&[0u8; 24], Some(34962), json!({ "componentType": 5121, "count": 6, "type": "VEC4" }));
     let wts: Vec<f32> = (0..6).flat_map(|_| [1.0, 0.0, 0.0, 0.0]).collect();
     let w0 = b.floats(&wts, "VEC4", 6, Some(34962), false);
@@ -428,7 +466,7 @@ fn write_every_feature(dir: &Path) -> PathBuf {
             "extras": { "targetNames": ["up", "tilt"] },
             "primitives": [
                 { "attributes": { "POSITION": p, "NORMAL": n, "TEXCOORD_0": t0, "TEXCOORD_1": t1, "COLOR_0": c0, "JOINTS_0": joints, "WEIGHTS_0": w0 },
-                  "indices": i0, "material": 0, "targets": [{ "POSITION": tp, "NORMAL": tn }, { "POSITION": tp }], "extras": { "part": "mirrored" } },
+                  "indices": i0, "material": 0, "targets": [{ "POSITION": tp, "NORMAL": tn }, { "POSITION": sparse }], "extras": { "part": "mirrored" } },
                 { "attributes": { "POSITION": p, "NORMAL": n, "TEXCOORD_0": t0, "JOINTS_0": joints, "WEIGHTS_0": w0 },
                   "indices": i1, "material": 1, "targets": [{ "POSITION": tp, "NORMAL": tn }, { "POSITION": tp }] }
             ]

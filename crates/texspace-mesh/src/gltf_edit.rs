@@ -28,6 +28,9 @@ const ARRAY_BUFFER: u32 = 34962;
 const ELEMENT_ARRAY_BUFFER: u32 = 34963;
 const FLOAT: u32 = 5126;
 
+/// Where an accessor names bufferViews.
+const VIEW_REFS: [&str; 3] = ["/bufferView", "/sparse/indices/bufferView", "/sparse/values/bufferView"];
+
 /// One attribute given per triangle corner (3 values per triangle, in the
 /// order of [`PrimitiveGeometry::triangles`]).
 #[derive(Debug, Clone, PartialEq)]
@@ -36,6 +39,14 @@ pub struct CornerAttribute {
     pub name: String,
     /// One value per corner, all finite.
     pub values: AttributeValues,
+}
+
+/// An accessor's stored elements (see `GltfDoc::element_bytes`).
+struct Elements {
+    base: Vec<u8>,
+    esize: usize,
+    has_view: bool,
+    sparse: Option<Vec<(usize, Vec<u8>)>>,
 }
 
 /// What [`GltfDoc::set_corner_attributes`] did to a primitive.
@@ -169,11 +180,18 @@ impl GltfDoc {
 
     /// Appends a bufferView over `data` (4-byte aligned) and returns its index.
     fn push_view(&mut self, data: &[u8], stride: Option<usize>, target: u32) -> usize {
-        align4(&mut self.added);
-        let mut v = json!({ "buffer": 0, "byteOffset": self.added.len(), "byteLength": data.len(), "target": target });
+        let v = self.push_view_untargeted(data);
         if let Some(s) = stride {
-            v["byteStride"] = json!(s);
+            self.json["bufferViews"][v]["byteStride"] = json!(s);
         }
+        self.json["bufferViews"][v]["target"] = json!(target);
+        v
+    }
+
+    /// Appends a bufferView without `target` (sparse parts, images).
+    fn push_view_untargeted(&mut self, data: &[u8]) -> usize {
+        align4(&mut self.added);
+        let v = json!({ "buffer": 0, "byteOffset": self.added.len(), "byteLength": data.len() });
         self.added.extend_from_slice(data);
         let views = self.json.as_object_mut().expect("checked object").entry("bufferViews").or_insert(json!([]));
         let list = views.as_array_mut().expect("bufferViews is an array (validated)");
@@ -194,8 +212,8 @@ impl GltfDoc {
                         acc[k] = v.clone();
                     }
                 }
-                list[i as usize] = acc.clone();
-                self.reuse_view(old.get("bufferView").and_then(Value::as_u64), &acc);
+                list[i as usize] = acc;
+                self.reuse_views(&old, i as usize);
                 return i;
             }
         }
@@ -203,45 +221,49 @@ impl GltfDoc {
         list.len() as u64 - 1
     }
 
-    /// An accessor re-pointed from bufferView `old` to the view just
-    /// appended: when nothing else uses `old`, the new view takes its index
-    /// (so no bufferView is left unused) and the appended entry goes.
-    fn reuse_view(&mut self, old: Option<u64>, acc: &Value) {
-        let (Some(old), Some(new)) = (old, acc.get("bufferView").and_then(Value::as_u64)) else { return };
-        let views = self.json["bufferViews"].as_array().map_or(0, Vec::len) as u64;
-        if new + 1 != views || self.added_views.last() != Some(&(new as usize)) || old >= new {
-            return;
-        }
+    /// How many references (accessors, their sparse parts, images) name bufferView `v`.
+    fn view_uses(&self, v: u64) -> usize {
         let mut uses = 0;
-        let mut count = |v: Option<&Value>| uses += usize::from(v.and_then(Value::as_u64) == Some(old));
         for a in self.json["accessors"].as_array().into_iter().flatten() {
-            count(a.get("bufferView"));
-            count(a.pointer("/sparse/indices/bufferView"));
-            count(a.pointer("/sparse/values/bufferView"));
+            uses += VIEW_REFS.iter().filter(|p| a.pointer(p).and_then(Value::as_u64) == Some(v)).count();
         }
         for im in self.json["images"].as_array().into_iter().flatten() {
-            count(im.get("bufferView"));
+            uses += usize::from(im.get("bufferView").and_then(Value::as_u64) == Some(v));
         }
-        // `uses` counts the old accessor no more (it now names `new`).
-        if uses != 0 {
-            return;
-        }
-        let list = self.json["bufferViews"].as_array_mut().expect("bufferViews array");
-        let moved = list.pop().expect("the appended view");
-        list[old as usize] = moved;
-        self.added_views.pop();
-        self.added_views.push(old as usize);
-        let i = self.json["accessors"].as_array().map_or(0, Vec::len);
-        for a in self.json["accessors"].as_array_mut().into_iter().flatten().take(i) {
-            if a.get("bufferView").and_then(Value::as_u64) == Some(new) {
-                a["bufferView"] = json!(old);
+        uses
+    }
+
+    /// Accessor `i`, re-pointed from `old` to views just appended: each view
+    /// of `old` that nothing uses any more takes one of the new views (the
+    /// last appended first), so no bufferView is left unused.
+    fn reuse_views(&mut self, old: &Value, i: usize) {
+        let mut free: Vec<u64> = VIEW_REFS.iter().filter_map(|p| old.pointer(p).and_then(Value::as_u64)).collect();
+        free.sort_unstable();
+        free.dedup();
+        free.retain(|&v| self.view_uses(v) == 0);
+        while let Some(&slot) = free.first() {
+            let last = self.json["bufferViews"].as_array().map_or(0, Vec::len) as u64;
+            let Some(last) = last.checked_sub(1) else { return };
+            let Some(path) = VIEW_REFS.iter().find(|p| self.json["accessors"][i].pointer(p).and_then(Value::as_u64) == Some(last)) else { return };
+            let Some(k) = self.added_views.iter().position(|&v| v == last as usize) else { return };
+            if slot >= last {
+                return;
             }
+            let list = self.json["bufferViews"].as_array_mut().expect("bufferViews array");
+            let moved = list.pop().expect("the appended view");
+            list[slot as usize] = moved;
+            self.added_views[k] = slot as usize;
+            if let Some(r) = self.json["accessors"][i].pointer_mut(path) {
+                *r = json!(slot);
+            }
+            free.remove(0);
         }
     }
 
-    /// The elements of an accessor as tightly packed bytes (sparse values
-    /// substituted), exactly as stored.
-    fn element_bytes(&self, index: usize, loc: Location) -> Result<(Vec<u8>, usize), MeshError> {
+    /// The elements of an accessor as tightly packed bytes, exactly as
+    /// stored: the base (zeros without a bufferView) and, for a sparse
+    /// accessor, its (index, value) substitutions, not applied.
+    fn element_bytes(&self, index: usize, loc: Location) -> Result<Elements, MeshError> {
         let file = self.file.as_str();
         let bad = |m: &str| MeshError::malformed(file, loc.clone(), m.to_string());
         let acc = self.doc.accessors().nth(index).ok_or_else(|| bad("no such accessor"))?;
@@ -252,6 +274,7 @@ impl GltfDoc {
         let count = acc.count();
         let total = count.checked_mul(esize).ok_or_else(|| bad("accessor size overflows"))?;
         let mut out;
+        let mut sparse = None;
         match acc.view() {
             Some(view) => {
                 let data = view_bytes(&view, &self.buffers, file)?;
@@ -290,16 +313,18 @@ impl GltfDoc {
             if !fits(io, isz, idata.len()) || !fits(vo, esize, vdata.len()) {
                 return Err(bad("sparse indices or values extend past their bufferView"));
             }
+            let mut entries = Vec::with_capacity(n);
             for k in 0..n {
                 let b = &idata[io + k * isz..io + (k + 1) * isz];
                 let t = b.iter().rev().fold(0usize, |a, &x| (a << 8) | x as usize);
                 if t >= count {
                     return Err(bad("sparse index out of range"));
                 }
-                out[t * esize..(t + 1) * esize].copy_from_slice(&vdata[vo + k * esize..vo + (k + 1) * esize]);
+                entries.push((t, vdata[vo + k * esize..vo + (k + 1) * esize].to_vec()));
             }
+            sparse = Some(entries);
         }
-        Ok((out, esize))
+        Ok(Elements { base: out, esize, has_view: acc.view().is_some(), sparse })
     }
 
     /// Adds (or replaces) attributes of primitive `primitive` of mesh `mesh`,
@@ -351,23 +376,43 @@ impl GltfDoc {
                     }
                     let Some(ai) = acc.as_u64() else { continue };
                     let loc = doc.loc(mesh, primitive, Some(ai as usize));
-                    let (bytes, esize) = doc.element_bytes(ai as usize, loc.clone())?;
-                    if bytes.len() < n * esize {
+                    let el = doc.element_bytes(ai as usize, loc.clone())?;
+                    let esize = el.esize;
+                    if el.base.len() < n * esize {
                         return Err(MeshError::malformed(&doc.file, loc, format!("{name} has fewer elements than POSITION ({n})")));
                     }
-                    let stride = esize.div_ceil(4) * 4;
-                    let mut data = Vec::with_capacity(m * stride);
-                    for &s in &source {
-                        data.extend_from_slice(&bytes[s as usize * esize..(s as usize + 1) * esize]);
-                        data.resize(data.len() + stride - esize, 0);
-                    }
-                    let view = doc.push_view(&data, (stride != esize).then_some(stride), ARRAY_BUFFER);
                     let old = &doc.json["accessors"][ai as usize];
-                    let mut new = json!({ "bufferView": view, "componentType": old["componentType"], "count": m, "type": old["type"] });
+                    let mut new = json!({ "componentType": old["componentType"], "count": m, "type": old["type"] });
                     for k in ["normalized", "min", "max"] {
                         if let Some(v) = old.get(k) {
                             new[k] = v.clone();
                         }
+                    }
+                    if el.has_view {
+                        let stride = esize.div_ceil(4) * 4;
+                        let mut data = Vec::with_capacity(m * stride);
+                        for &s in &source {
+                            data.extend_from_slice(&el.base[s as usize * esize..(s as usize + 1) * esize]);
+                            data.resize(data.len() + stride - esize, 0);
+                        }
+                        new["bufferView"] = json!(doc.push_view(&data, (stride != esize).then_some(stride), ARRAY_BUFFER));
+                    }
+                    if let Some(entries) = &el.sparse {
+                        // Kept sparse: each substitution follows its vertex and its copies.
+                        let mut at: HashMap<usize, &[u8]> = HashMap::new();
+                        for (t, v) in entries {
+                            at.insert(*t, v);
+                        }
+                        let hits: Vec<(usize, &[u8])> = source.iter().enumerate().filter_map(|(j, s)| at.get(&(*s as usize)).map(|v| (j, *v))).collect();
+                        let wide = m > 65535;
+                        let mut ix: Vec<u8> = hits.iter().flat_map(|(j, _)| if wide { (*j as u32).to_le_bytes().to_vec() } else { (*j as u16).to_le_bytes().to_vec() }).collect();
+                        align4(&mut ix);
+                        let vals: Vec<u8> = hits.iter().flat_map(|(_, v)| v.to_vec()).collect();
+                        let iview = doc.push_view_untargeted(&ix);
+                        let vview = doc.push_view_untargeted(&vals);
+                        new["sparse"] = json!({ "count": hits.len(),
+                            "indices": { "bufferView": iview, "componentType": if wide { 5125 } else { 5123 } },
+                            "values": { "bufferView": vview } });
                     }
                     *acc = json!(doc.put_accessor(Some(ai), &uses, new));
                 }
