@@ -1,7 +1,10 @@
 //! Mesh input/output for texspace: glTF 2.0 (`.gltf`, `.glb`), Wavefront OBJ
 //! and PLY readers producing one [`Mesh`] type with per-vertex texture
 //! coordinates, welded position ids for finding UV seams, edge
-//! [`Topology`] helpers, and a glTF writer for texspace's results.
+//! [`Topology`] helpers, a glTF writer for texspace's results
+//! ([`write_glb`], with an OBJ's material: [`write_gltf_with_material`]),
+//! and [`GltfDoc`]: a glTF kept whole, to which attributes such as TANGENT
+//! ([`mikktspace_corners`]) are added without changing anything else.
 //!
 //! This crate only moves data in and out; it does not depend on the texspace
 //! core. Readers never panic: every malformed input gives a [`MeshError`]
@@ -27,6 +30,9 @@
 //!   validator requires unit vectors).
 //! * Empty meshes read fine (zero triangles) but cannot be written (glTF
 //!   accessors need at least one element).
+//! * External glTF buffers and images (and an OBJ's `.mtl` and maps) are
+//!   read only when they resolve inside the file's folder and are regular
+//!   files; a buffer no longer than its `byteLength`.
 //! * A glTF accessor without a buffer view (all zeros, optionally sparse) is
 //!   limited to 2^20 elements, so a tiny file cannot demand gigabytes.
 
@@ -34,20 +40,29 @@
 #![warn(missing_docs)]
 
 mod error;
+mod gltf_doc;
+mod gltf_edit;
 mod gltf_read;
 mod gltf_write;
 mod mesh;
+mod mikk;
+mod mtl;
 mod obj;
 mod ply;
 mod topology;
+mod uri;
 
 use std::io::Read;
 use std::path::Path;
 
 pub use error::{Location, MeshError};
+pub use gltf_doc::{GltfDoc, PrimitiveGeometry, PrimitiveInfo};
+pub use gltf_edit::{CornerAttribute, EditReport};
 pub use gltf_read::read_gltf;
+pub use mikk::{mikktspace_corners, MikkTangents};
+pub use mtl::{read_obj_material, ObjMaterial};
 pub use gltf_write::{
-    glb_bytes, gltf_embedded_bytes, write_glb, write_gltf_embedded, AttributeValues,
+    glb_bytes, gltf_embedded_bytes, write_glb, write_gltf_embedded, write_gltf_with_material, AttributeValues,
     CustomAttribute, ExtraAttributes,
 };
 pub use mesh::{Mesh, Primitive, ReadOptions};
