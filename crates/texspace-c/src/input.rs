@@ -1,0 +1,383 @@
+//! Everything a call checks before it writes anything: the options, the
+//! vertex arrays with their strides (gathered into the core's packed layout
+//! where they are interleaved or misaligned), the indices and the outputs.
+
+use crate::error::*;
+use core::mem::{align_of, size_of};
+use std::borrow::Cow;
+use texspace_core::{BatchOptions, FrameOptions, Mode, NormalScale, Real, Stores};
+
+/// The ABI's options struct (`texspace_options` in `texspace.h`). The enum
+/// fields are plain integers here: a C caller may store any value in them,
+/// and each is checked before use.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[allow(non_camel_case_types)]
+pub struct texspace_options {
+    pub size: u32,
+    pub rule: u32,
+    pub fixed_scale: f32,
+    pub depth: f32,
+    pub mode: u32,
+    pub threads: u32,
+}
+
+/// `texspace_rule` values, in the header's order.
+pub const RULE_ESTIMATE: u32 = 0;
+pub const RULE_ISOTROPIC: u32 = 1;
+pub const RULE_LOWER: u32 = 2;
+pub const RULE_UPPER: u32 = 3;
+pub const RULE_ARITHMETIC: u32 = 4;
+pub const RULE_GEOMETRIC: u32 = 5;
+pub const RULE_HARMONIC: u32 = 6;
+pub const RULE_FIXED: u32 = 7;
+/// `texspace_mode` values.
+pub const MODE_DIRECTION: u32 = 0;
+pub const MODE_VECTOR: u32 = 1;
+/// The largest `options->threads` (`TEXSPACE_MAX_THREADS`).
+pub const MAX_THREADS: u32 = 1024;
+
+impl Default for texspace_options {
+    fn default() -> Self {
+        texspace_options {
+            size: size_of::<texspace_options>() as u32,
+            rule: RULE_ESTIMATE,
+            fixed_scale: 1.0,
+            depth: 1.0,
+            mode: MODE_DIRECTION,
+            threads: 0,
+        }
+    }
+}
+
+fn bad_option(message: String) -> Error {
+    Error::new(TEXSPACE_ERROR_BAD_OPTION, message)
+}
+
+/// The core's batch options from `options` (NULL: the defaults).
+///
+/// # Safety
+/// `options` is NULL or points to at least `options->size` readable bytes.
+pub unsafe fn options(options: *const texspace_options) -> Result<BatchOptions, Error> {
+    let o = if options.is_null() {
+        texspace_options::default()
+    } else {
+        // The size first: only a struct of a known size is read whole.
+        let size = core::ptr::read_unaligned(options.cast::<u32>());
+        if size as usize != size_of::<texspace_options>() {
+            return Err(Error::new(
+                TEXSPACE_ERROR_OPTIONS_SIZE,
+                format!(
+                    "options->size is {size}, but this library ({}) knows only {} = sizeof(texspace_options): \
+                     fill the struct with texspace_options_default",
+                    env!("CARGO_PKG_VERSION"),
+                    size_of::<texspace_options>()
+                ),
+            ));
+        }
+        core::ptr::read_unaligned(options)
+    };
+    let rule = match o.rule {
+        RULE_ESTIMATE => NormalScale::Estimate,
+        RULE_ISOTROPIC => NormalScale::Isotropic,
+        RULE_LOWER => NormalScale::Lower,
+        RULE_UPPER => NormalScale::Upper,
+        RULE_ARITHMETIC => NormalScale::Arithmetic,
+        RULE_GEOMETRIC => NormalScale::Geometric,
+        RULE_HARMONIC => NormalScale::Harmonic,
+        RULE_FIXED => {
+            let k = o.fixed_scale;
+            if !(k.is_finite() && k > 0.0) {
+                return Err(bad_option(format!(
+                    "options->fixed_scale is {k}: TEXSPACE_RULE_FIXED needs a positive finite b/a"
+                )));
+            }
+            NormalScale::Fixed(k as f64)
+        }
+        r => {
+            return Err(bad_option(format!(
+                "options->rule is {r}: not a texspace_rule (TEXSPACE_RULE_ESTIMATE {RULE_ESTIMATE} .. TEXSPACE_RULE_FIXED {RULE_FIXED})"
+            )))
+        }
+    };
+    let mode = match o.mode {
+        MODE_DIRECTION => Mode::Direction,
+        MODE_VECTOR => Mode::Vector,
+        m => {
+            return Err(bad_option(format!(
+                "options->mode is {m}: not a texspace_mode (TEXSPACE_MODE_DIRECTION {MODE_DIRECTION} or TEXSPACE_MODE_VECTOR {MODE_VECTOR})"
+            )))
+        }
+    };
+    if !(o.depth.is_finite() && o.depth > 0.0) {
+        return Err(bad_option(format!(
+            "options->depth is {}: the b/a multiplier must be positive and finite",
+            o.depth
+        )));
+    }
+    if o.threads > MAX_THREADS {
+        return Err(bad_option(format!(
+            "options->threads is {}: at most {MAX_THREADS} (0: all cores)",
+            o.threads
+        )));
+    }
+    Ok(BatchOptions {
+        frame: FrameOptions {
+            rule,
+            depth: o.depth as f64,
+            mode,
+        },
+        threads: (o.threads != 0).then_some(o.threads as usize),
+        stores: Stores::Auto,
+    })
+}
+
+/// Rows of `N` coordinates: the caller's memory when it is already packed
+/// and aligned, otherwise a gathered copy.
+pub type Rows<'a, S, const N: usize> = Cow<'a, [[S; N]]>;
+
+/// `count` rows of `N` scalars from `ptr`, `stride` bytes apart (0: packed),
+/// each coordinate checked finite. `what` names the array, `stride_name`
+/// its stride argument, `unit` a row in messages ("vertex", "light").
+///
+/// # Safety
+/// `ptr` is NULL or valid for reads of `(count − 1)·stride + N·sizeof(S)`
+/// bytes.
+pub unsafe fn rows<'a, S: Real, const N: usize>(
+    ptr: *const S,
+    stride: usize,
+    count: usize,
+    what: &str,
+    stride_name: &str,
+    unit: &str,
+) -> Result<Rows<'a, S, N>, Error> {
+    let elem = N * size_of::<S>();
+    let stride = if stride == 0 { elem } else { stride };
+    if stride < elem {
+        return Err(Error::new(
+            TEXSPACE_ERROR_BAD_ARGUMENT,
+            format!(
+                "{stride_name} is {stride}: less than the {elem} bytes of one {N}-component {} row (0 means tightly packed)",
+                S::NAME
+            ),
+        ));
+    }
+    if count == 0 {
+        return Ok(Cow::Borrowed(&[]));
+    }
+    if ptr.is_null() {
+        return Err(Error::new(TEXSPACE_ERROR_NULL, format!("{what} is NULL but vertex_count is {count}")));
+    }
+    let extent = (count - 1)
+        .checked_mul(stride)
+        .and_then(|x| x.checked_add(elem))
+        .filter(|&x| x <= isize::MAX as usize);
+    if extent.is_none() {
+        return Err(Error::new(
+            TEXSPACE_ERROR_BAD_ARGUMENT,
+            format!("{what}: vertex_count {count} with a stride of {stride} bytes exceeds the address space"),
+        ));
+    }
+    let rows: Rows<S, N> = if stride == elem && ptr as usize % align_of::<S>() == 0 {
+        // SAFETY: packed, aligned and valid for `count · elem` bytes (the
+        // caller's contract); `[S; N]` has the layout of N consecutive S.
+        Cow::Borrowed(core::slice::from_raw_parts(ptr.cast::<[S; N]>(), count))
+    } else {
+        let mut v: Vec<[S; N]> = Vec::new();
+        v.try_reserve_exact(count).map_err(|_| {
+            Error::new(
+                TEXSPACE_ERROR_OUT_OF_MEMORY,
+                format!("{what}: could not allocate {count} rows to gather the strided input"),
+            )
+        })?;
+        let base = ptr.cast::<u8>();
+        // SAFETY: row i starts at byte i·stride < extent; it may be at any
+        // alignment inside an interleaved buffer, hence read_unaligned.
+        v.extend((0..count).map(|i| core::ptr::read_unaligned(base.add(i * stride).cast::<[S; N]>())));
+        Cow::Owned(v)
+    };
+    if let Some(i) = first_non_finite(&rows) {
+        return Err(Error::new(
+            TEXSPACE_ERROR_NON_FINITE,
+            format!(
+                "{what}: {unit} {i} is {:?}: every coordinate must be finite",
+                rows[i].map(|x| x.to_f64())
+            ),
+        ));
+    }
+    Ok(rows)
+}
+
+/// The first row with an infinite or NaN entry. Blocks are tested without
+/// early exit (so the test vectorises), the offending row found after.
+pub fn first_non_finite<S: Real, const N: usize>(rows: &[[S; N]]) -> Option<usize> {
+    const BLOCK: usize = 512;
+    rows.chunks(BLOCK).enumerate().find_map(|(b, block)| {
+        let finite = block
+            .iter()
+            .flatten()
+            .fold(true, |all, x| all & x.to_f64().is_finite());
+        if finite {
+            None
+        } else {
+            block
+                .iter()
+                .position(|r| !r.iter().all(|x| x.to_f64().is_finite()))
+                .map(|i| b * BLOCK + i)
+        }
+    })
+}
+
+/// The triangles: `triangle_count` index triples checked against
+/// `vertex_count`, or `None` for a soup (`indices` NULL), whose vertex count
+/// must then be three per triangle.
+///
+/// # Safety
+/// `indices` is NULL or valid for reads of `3·triangle_count` `u32`s.
+pub unsafe fn triangles<'a>(
+    indices: *const u32,
+    triangle_count: usize,
+    vertex_count: usize,
+) -> Result<Option<Cow<'a, [[u32; 3]]>>, Error> {
+    if indices.is_null() {
+        if triangle_count.checked_mul(3) != Some(vertex_count) {
+            return Err(Error::new(
+                TEXSPACE_ERROR_BAD_ARGUMENT,
+                format!(
+                    "indices is NULL (the vertices are consecutive triples), so vertex_count must be \
+                     3 * triangle_count = 3 * {triangle_count}, but it is {vertex_count}"
+                ),
+            ));
+        }
+        return Ok(None);
+    }
+    if triangle_count
+        .checked_mul(12)
+        .is_none_or(|b| b > isize::MAX as usize)
+    {
+        return Err(Error::new(
+            TEXSPACE_ERROR_BAD_ARGUMENT,
+            format!("triangle_count {triangle_count} exceeds the address space"),
+        ));
+    }
+    let ix: Cow<[[u32; 3]]> = if indices as usize % align_of::<u32>() == 0 {
+        // SAFETY: aligned and valid for 3·triangle_count u32 (the contract).
+        Cow::Borrowed(core::slice::from_raw_parts(indices.cast::<[u32; 3]>(), triangle_count))
+    } else {
+        let mut v: Vec<[u32; 3]> = Vec::new();
+        v.try_reserve_exact(triangle_count)
+            .map_err(|_| Error::new(TEXSPACE_ERROR_OUT_OF_MEMORY, "indices: could not allocate a copy"))?;
+        let base = indices.cast::<[u32; 3]>();
+        v.extend((0..triangle_count).map(|t| core::ptr::read_unaligned(base.add(t))));
+        Cow::Owned(v)
+    };
+    // The largest index decides; vertex_count ≥ 2³² admits every index.
+    const BLOCK: usize = 1024;
+    for (b, block) in ix.chunks(BLOCK).enumerate() {
+        let max = block.iter().flatten().fold(0u32, |m, &i| m.max(i));
+        if (max as usize) < vertex_count {
+            continue;
+        }
+        for (i, tri) in block.iter().enumerate() {
+            if let Some(corner) = tri.iter().position(|&v| v as usize >= vertex_count) {
+                return Err(Error::new(
+                    TEXSPACE_ERROR_INDEX_OUT_OF_RANGE,
+                    format!(
+                        "indices: triangle {}, corner {corner} refers to vertex {}, but vertex_count is {vertex_count}",
+                        b * BLOCK + i,
+                        tri[corner]
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(Some(ix))
+}
+
+/// Lights: `count` packed triples, each finite and, for directions, not zero.
+///
+/// # Safety
+/// `lights` is NULL or valid for reads of `3·count` scalars.
+pub unsafe fn lights<'a, S: Real>(
+    lights: *const S,
+    count: usize,
+    point: bool,
+) -> Result<Rows<'a, S, 3>, Error> {
+    if count > 0 && lights.is_null() {
+        return Err(Error::new(TEXSPACE_ERROR_NULL, format!("lights is NULL but light_count is {count}")));
+    }
+    let list = rows::<S, 3>(lights, 0, count, "lights", "the light stride", "light")?;
+    if !point {
+        if let Some(i) = list.iter().position(|l| l.iter().all(|x| x.to_f64() == 0.0)) {
+            return Err(Error::new(
+                TEXSPACE_ERROR_BAD_ARGUMENT,
+                format!("lights: light {i} is (0, 0, 0): a light direction must not be zero"),
+            ));
+        }
+    }
+    Ok(list)
+}
+
+/// An output of `count` elements of `T`: the caller's memory, or a scratch
+/// buffer copied there at the end when the caller's pointer is not aligned
+/// for `T` (or NULL where NULL is allowed: the scratch is then dropped).
+pub struct Output<'a, T: Copy + Default> {
+    dst: *mut T,
+    scratch: Option<Vec<T>>,
+    len: usize,
+    _life: core::marker::PhantomData<&'a mut [T]>,
+}
+
+impl<'a, T: Copy + Default> Output<'a, T> {
+    /// # Safety
+    /// `dst` is NULL or valid for writes of `len` elements of `T` and not
+    /// aliased by any input.
+    pub unsafe fn new(dst: *mut T, len: usize, what: &str, nullable: bool) -> Result<Self, Error> {
+        if len.checked_mul(size_of::<T>()).is_none_or(|b| b > isize::MAX as usize) {
+            return Err(Error::new(
+                TEXSPACE_ERROR_BAD_ARGUMENT,
+                format!("{what}: {len} elements exceed the address space"),
+            ));
+        }
+        if len > 0 && dst.is_null() && !nullable {
+            return Err(Error::new(TEXSPACE_ERROR_NULL, format!("{what} is NULL")));
+        }
+        let scratch = if len > 0 && (dst.is_null() || dst as usize % align_of::<T>() != 0) {
+            let mut v = Vec::new();
+            v.try_reserve_exact(len)
+                .map_err(|_| Error::new(TEXSPACE_ERROR_OUT_OF_MEMORY, format!("{what}: could not allocate scratch")))?;
+            v.resize(len, T::default());
+            Some(v)
+        } else {
+            None
+        };
+        Ok(Output { dst, scratch, len, _life: core::marker::PhantomData })
+    }
+
+    /// Where the core writes.
+    pub fn slice(&mut self) -> &mut [T] {
+        match &mut self.scratch {
+            Some(v) => v,
+            None if self.len == 0 => &mut [],
+            // SAFETY: aligned, non-NULL and valid for `len` writes (`new`).
+            None => unsafe { core::slice::from_raw_parts_mut(self.dst, self.len) },
+        }
+    }
+
+    /// Copies a scratch buffer to the caller's memory (after success only).
+    pub fn finish(self) {
+        if let Some(v) = self.scratch {
+            if !self.dst.is_null() {
+                // SAFETY: `dst` is valid for `len · size_of::<T>()` bytes;
+                // a byte copy needs no alignment.
+                unsafe {
+                    core::ptr::copy_nonoverlapping(
+                        v.as_ptr().cast::<u8>(),
+                        self.dst.cast::<u8>(),
+                        self.len * size_of::<T>(),
+                    )
+                };
+            }
+        }
+    }
+}

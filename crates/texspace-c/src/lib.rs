@@ -1,0 +1,346 @@
+//! # texspace-c
+//!
+//! The texspace core behind a C ABI: the functions declared in
+//! `include/texspace.h`, built as `libtexspace.so` and `libtexspace.a`.
+//! Each function checks every argument before it writes anything (NULL
+//! pointers, strides, counts, indices, non-finite coordinates, options),
+//! gathers interleaved or misaligned vertex arrays into the core's packed
+//! layout (packed, aligned ones are used in place), and then calls the
+//! core's batch driver, so the results are the Rust core's bit for bit
+//! (SIMD lanes included). No panic crosses the boundary: a failure returns a
+//! negative `TEXSPACE_ERROR_*` code and leaves a message for
+//! `texspace_last_error()`.
+//!
+//! Conventions are the core's (README): row-major `M`, `L'' = M·L`, the
+//! positional normal maps to `+u`, texture coordinates used as given.
+
+mod error;
+mod input;
+#[cfg(test)]
+mod tests;
+
+use core::ffi::{c_char, c_int};
+use error::*;
+pub use input::texspace_options;
+use input::Output;
+use texspace_core::{batch, BatchError, Lights, MeshView, Real, Status};
+
+fn core_error(e: BatchError) -> Error {
+    let code = match e {
+        BatchError::IndexOutOfRange { .. } => TEXSPACE_ERROR_INDEX_OUT_OF_RANGE,
+        BatchError::BadParameter(_) | BatchError::LengthMismatch { .. } | BatchError::SoupLength { .. } => {
+            TEXSPACE_ERROR_BAD_ARGUMENT
+        }
+        BatchError::OutputLength { .. } | BatchError::ThreadPool(_) => TEXSPACE_ERROR_INTERNAL,
+    };
+    Error::new(code, e.to_string())
+}
+
+/// The checked inputs of one mesh call, borrowed or gathered.
+struct Mesh<'a, S: Real> {
+    positions: input::Rows<'a, S, 3>,
+    uvs: input::Rows<'a, S, 2>,
+    indices: Option<std::borrow::Cow<'a, [[u32; 3]]>>,
+}
+
+impl<S: Real> Mesh<'_, S> {
+    /// # Safety
+    /// The pointers as the header's contract for the mesh arguments says.
+    unsafe fn new(
+        indices: *const u32,
+        triangle_count: usize,
+        positions: *const S,
+        position_stride: usize,
+        uvs: *const S,
+        uv_stride: usize,
+        vertex_count: usize,
+    ) -> Result<Self, Error> {
+        let indices = input::triangles(indices, triangle_count, vertex_count)?;
+        let positions = input::rows(positions, position_stride, vertex_count, "positions", "position_stride", "vertex")?;
+        let uvs = input::rows(uvs, uv_stride, vertex_count, "uvs", "uv_stride", "vertex")?;
+        Ok(Mesh { positions, uvs, indices })
+    }
+    fn view(&self) -> MeshView<'_, S> {
+        MeshView { positions: &self.positions, uvs: &self.uvs, indices: self.indices.as_deref() }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+unsafe fn frames<S: Real>(
+    frames: *mut S,
+    status: *mut u8,
+    indices: *const u32,
+    triangle_count: usize,
+    positions: *const S,
+    position_stride: usize,
+    uvs: *const S,
+    uv_stride: usize,
+    vertex_count: usize,
+    options: *const texspace_options,
+) -> Result<(), Error> {
+    let opts = input::options(options)?;
+    let mesh = Mesh::new(indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count)?;
+    let mut out = Output::<[[S; 3]; 3]>::new(frames.cast(), triangle_count, "frames", false)?;
+    let mut st = Output::<Status>::new(status.cast(), triangle_count, "status", true)?;
+    batch::frames(&mesh.view(), &opts, out.slice(), st.slice()).map_err(core_error)?;
+    out.finish();
+    st.finish();
+    Ok(())
+}
+
+#[allow(clippy::too_many_arguments)]
+unsafe fn lights<S: Real>(
+    directions: *mut S,
+    status: *mut u8,
+    lights: *const S,
+    light_count: usize,
+    point_lights: c_int,
+    indices: *const u32,
+    triangle_count: usize,
+    positions: *const S,
+    position_stride: usize,
+    uvs: *const S,
+    uv_stride: usize,
+    vertex_count: usize,
+    options: *const texspace_options,
+) -> Result<(), Error> {
+    let opts = input::options(options)?;
+    let point = point_lights != 0;
+    let list = input::lights(lights, light_count, point)?;
+    let mesh = Mesh::new(indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count)?;
+    let n = triangle_count.checked_mul(light_count).ok_or_else(|| {
+        Error::new(
+            TEXSPACE_ERROR_BAD_ARGUMENT,
+            format!("directions: {triangle_count} triangles times {light_count} lights overflows"),
+        )
+    })?;
+    let mut out = Output::<[S; 3]>::new(directions.cast(), n, "directions", false)?;
+    let mut st = Output::<Status>::new(status.cast(), triangle_count, "status", true)?;
+    let l = if point { Lights::Point(&list) } else { Lights::Directional(&list) };
+    batch::lights(&mesh.view(), &opts, l, out.slice(), st.slice()).map_err(core_error)?;
+    out.finish();
+    st.finish();
+    Ok(())
+}
+
+#[allow(clippy::too_many_arguments)]
+unsafe fn affine<S: Real>(
+    matrices: *mut S,
+    status: *mut u8,
+    inverse_transpose: c_int,
+    indices: *const u32,
+    triangle_count: usize,
+    positions: *const S,
+    position_stride: usize,
+    uvs: *const S,
+    uv_stride: usize,
+    vertex_count: usize,
+    options: *const texspace_options,
+) -> Result<(), Error> {
+    let opts = input::options(options)?;
+    let mesh = Mesh::new(indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count)?;
+    let mut out = Output::<[[S; 4]; 4]>::new(matrices.cast(), triangle_count, "matrices", false)?;
+    let mut st = Output::<Status>::new(status.cast(), triangle_count, "status", true)?;
+    batch::point_matrices(&mesh.view(), &opts, inverse_transpose != 0, out.slice(), st.slice()).map_err(core_error)?;
+    out.finish();
+    st.finish();
+    Ok(())
+}
+
+/// Fills `options` with the defaults (see `texspace.h`). NULL: nothing.
+///
+/// # Safety
+/// `options` is NULL or valid for writing one `texspace_options`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn texspace_options_default(options: *mut texspace_options) {
+    if !options.is_null() {
+        core::ptr::write_unaligned(options, texspace_options::default());
+    }
+}
+
+/// Per-triangle frames in `f32` (see `texspace.h`).
+///
+/// # Safety
+/// The pointer arguments as `texspace.h` documents them.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn texspace_frames_f32(
+    frames_out: *mut f32,
+    status: *mut u8,
+    indices: *const u32,
+    triangle_count: usize,
+    positions: *const f32,
+    position_stride: usize,
+    uvs: *const f32,
+    uv_stride: usize,
+    vertex_count: usize,
+    options: *const texspace_options,
+) -> c_int {
+    guard("texspace_frames_f32", || {
+        frames(frames_out, status, indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count, options)
+    })
+}
+
+/// Per-triangle frames in `f64` (see `texspace.h`).
+///
+/// # Safety
+/// The pointer arguments as `texspace.h` documents them.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn texspace_frames_f64(
+    frames_out: *mut f64,
+    status: *mut u8,
+    indices: *const u32,
+    triangle_count: usize,
+    positions: *const f64,
+    position_stride: usize,
+    uvs: *const f64,
+    uv_stride: usize,
+    vertex_count: usize,
+    options: *const texspace_options,
+) -> c_int {
+    guard("texspace_frames_f64", || {
+        frames(frames_out, status, indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count, options)
+    })
+}
+
+/// Texture-space light directions in `f32` (see `texspace.h`).
+///
+/// # Safety
+/// The pointer arguments as `texspace.h` documents them.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn texspace_lights_f32(
+    directions: *mut f32,
+    status: *mut u8,
+    lights_in: *const f32,
+    light_count: usize,
+    point_lights: c_int,
+    indices: *const u32,
+    triangle_count: usize,
+    positions: *const f32,
+    position_stride: usize,
+    uvs: *const f32,
+    uv_stride: usize,
+    vertex_count: usize,
+    options: *const texspace_options,
+) -> c_int {
+    guard("texspace_lights_f32", || {
+        lights(
+            directions, status, lights_in, light_count, point_lights, indices, triangle_count, positions,
+            position_stride, uvs, uv_stride, vertex_count, options,
+        )
+    })
+}
+
+/// Texture-space light directions in `f64` (see `texspace.h`).
+///
+/// # Safety
+/// The pointer arguments as `texspace.h` documents them.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn texspace_lights_f64(
+    directions: *mut f64,
+    status: *mut u8,
+    lights_in: *const f64,
+    light_count: usize,
+    point_lights: c_int,
+    indices: *const u32,
+    triangle_count: usize,
+    positions: *const f64,
+    position_stride: usize,
+    uvs: *const f64,
+    uv_stride: usize,
+    vertex_count: usize,
+    options: *const texspace_options,
+) -> c_int {
+    guard("texspace_lights_f64", || {
+        lights(
+            directions, status, lights_in, light_count, point_lights, indices, triangle_count, positions,
+            position_stride, uvs, uv_stride, vertex_count, options,
+        )
+    })
+}
+
+/// The 4×4 affine forms `A` or `(A⁻¹)ᵀ` in `f32` (see `texspace.h`).
+///
+/// # Safety
+/// The pointer arguments as `texspace.h` documents them.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn texspace_affine_f32(
+    matrices: *mut f32,
+    status: *mut u8,
+    inverse_transpose: c_int,
+    indices: *const u32,
+    triangle_count: usize,
+    positions: *const f32,
+    position_stride: usize,
+    uvs: *const f32,
+    uv_stride: usize,
+    vertex_count: usize,
+    options: *const texspace_options,
+) -> c_int {
+    guard("texspace_affine_f32", || {
+        affine(
+            matrices, status, inverse_transpose, indices, triangle_count, positions, position_stride, uvs,
+            uv_stride, vertex_count, options,
+        )
+    })
+}
+
+/// The 4×4 affine forms `A` or `(A⁻¹)ᵀ` in `f64` (see `texspace.h`).
+///
+/// # Safety
+/// The pointer arguments as `texspace.h` documents them.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn texspace_affine_f64(
+    matrices: *mut f64,
+    status: *mut u8,
+    inverse_transpose: c_int,
+    indices: *const u32,
+    triangle_count: usize,
+    positions: *const f64,
+    position_stride: usize,
+    uvs: *const f64,
+    uv_stride: usize,
+    vertex_count: usize,
+    options: *const texspace_options,
+) -> c_int {
+    guard("texspace_affine_f64", || {
+        affine(
+            matrices, status, inverse_transpose, indices, triangle_count, positions, position_stride, uvs,
+            uv_stride, vertex_count, options,
+        )
+    })
+}
+
+/// The message of this thread's last failed call ("" before any).
+#[unsafe(no_mangle)]
+pub extern "C" fn texspace_last_error() -> *const c_char {
+    error::last_error()
+}
+
+static VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), "\0");
+
+/// The library's version, `"MAJOR.MINOR.PATCH"`.
+#[unsafe(no_mangle)]
+pub extern "C" fn texspace_version() -> *const c_char {
+    VERSION.as_ptr().cast()
+}
+
+/// Status names, the core's (`Status::name`), NUL-terminated.
+static STATUS_NAMES: [(u8, &str); 7] = [
+    (0, "ok\0"),
+    (1, "degenerate positions\0"),
+    (2, "degenerate uvs\0"),
+    (3, "degenerate positions and uvs\0"),
+    (4, "non-finite input\0"),
+    (8, "out of range\0"),
+    (u8::MAX, "invalid status\0"),
+];
+
+/// A short name for a status code (SPEC §6); "invalid status" for others.
+#[unsafe(no_mangle)]
+pub extern "C" fn texspace_status_name(status: u32) -> *const c_char {
+    let s = STATUS_NAMES
+        .iter()
+        .find(|(c, _)| *c as u32 == status && *c != u8::MAX)
+        .unwrap_or(&STATUS_NAMES[6]);
+    s.1.as_ptr().cast()
+}

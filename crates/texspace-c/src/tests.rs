@@ -1,0 +1,219 @@
+//! The header against the library: struct layout and constants as the C
+//! compiler sees them, the declared functions against the exported ones,
+//! and a few calls through the ABI from Rust.
+
+use super::*;
+use crate::input::*;
+use core::mem::{offset_of, size_of};
+use std::ffi::CStr;
+use std::path::PathBuf;
+use std::process::Command;
+
+fn crate_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Compiles a C program printing what the header defines, as `name value`
+/// lines; `None` (with a message) where no C compiler runs.
+fn c_values() -> Option<Vec<(String, String)>> {
+    let dir = std::env::temp_dir().join(format!("texspace-c-probe-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).ok()?;
+    let src = dir.join("probe.c");
+    let mut prog = String::from(
+        "#include <stdio.h>\n#include <stddef.h>\n#include \"texspace.h\"\n#define P(x) printf(\"%s\\t%lld\\n\", #x, (long long)(x))\nint main(void) {\n",
+    );
+    for f in ["size", "rule", "fixed_scale", "depth", "mode", "threads"] {
+        prog += &format!("P(offsetof(texspace_options, {f})); P(sizeof(((texspace_options*)0)->{f}));\n");
+    }
+    prog += "P(sizeof(texspace_options)); P(_Alignof(texspace_options)); P(sizeof(texspace_rule)); P(sizeof(texspace_mode));\n";
+    for (name, _) in constants() {
+        prog += &format!("P({name});\n");
+    }
+    prog += "printf(\"TEXSPACE_VERSION\\t%s\\n\", TEXSPACE_VERSION);\nreturn 0;\n}\n";
+    std::fs::write(&src, prog).ok()?;
+    let exe = dir.join("probe");
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
+    let built = Command::new(&cc)
+        .args(["-std=c11", "-Wall", "-Wextra", "-Werror", "-pedantic", "-I"])
+        .arg(crate_dir().join("include"))
+        .arg(&src)
+        .arg("-o")
+        .arg(&exe)
+        .status();
+    match built {
+        Ok(s) if s.success() => {}
+        Ok(s) => panic!("the probe did not compile against texspace.h ({s})"),
+        Err(e) => {
+            eprintln!("skipped: no C compiler `{cc}` ({e}); tests.d/c.sh checks the header against the library too");
+            return None;
+        }
+    }
+    let out = Command::new(&exe).output().expect("run the probe");
+    let _ = std::fs::remove_dir_all(&dir);
+    Some(
+        String::from_utf8(out.stdout)
+            .unwrap()
+            .lines()
+            .map(|l| {
+                let (k, v) = l.split_once('\t').unwrap();
+                (k.to_string(), v.to_string())
+            })
+            .collect(),
+    )
+}
+
+/// Every constant of the header with this library's value.
+fn constants() -> Vec<(&'static str, i64)> {
+    vec![
+        ("TEXSPACE_OK", TEXSPACE_OK as i64),
+        ("TEXSPACE_ERROR_NULL", TEXSPACE_ERROR_NULL as i64),
+        ("TEXSPACE_ERROR_INDEX_OUT_OF_RANGE", TEXSPACE_ERROR_INDEX_OUT_OF_RANGE as i64),
+        ("TEXSPACE_ERROR_NON_FINITE", TEXSPACE_ERROR_NON_FINITE as i64),
+        ("TEXSPACE_ERROR_BAD_OPTION", TEXSPACE_ERROR_BAD_OPTION as i64),
+        ("TEXSPACE_ERROR_OPTIONS_SIZE", TEXSPACE_ERROR_OPTIONS_SIZE as i64),
+        ("TEXSPACE_ERROR_BAD_ARGUMENT", TEXSPACE_ERROR_BAD_ARGUMENT as i64),
+        ("TEXSPACE_ERROR_OUT_OF_MEMORY", TEXSPACE_ERROR_OUT_OF_MEMORY as i64),
+        ("TEXSPACE_ERROR_INTERNAL", TEXSPACE_ERROR_INTERNAL as i64),
+        ("TEXSPACE_STATUS_OK", Status::OK.0 as i64),
+        ("TEXSPACE_STATUS_DEGENERATE_POSITIONS", Status::DEGENERATE_POSITIONS.0 as i64),
+        ("TEXSPACE_STATUS_DEGENERATE_UVS", Status::DEGENERATE_UVS.0 as i64),
+        ("TEXSPACE_STATUS_NON_FINITE", Status::NON_FINITE.0 as i64),
+        ("TEXSPACE_STATUS_OUT_OF_RANGE", Status::OUT_OF_RANGE.0 as i64),
+        ("TEXSPACE_MAX_THREADS", MAX_THREADS as i64),
+        ("TEXSPACE_RULE_ESTIMATE", RULE_ESTIMATE as i64),
+        ("TEXSPACE_RULE_ISOTROPIC", RULE_ISOTROPIC as i64),
+        ("TEXSPACE_RULE_LOWER", RULE_LOWER as i64),
+        ("TEXSPACE_RULE_UPPER", RULE_UPPER as i64),
+        ("TEXSPACE_RULE_ARITHMETIC", RULE_ARITHMETIC as i64),
+        ("TEXSPACE_RULE_GEOMETRIC", RULE_GEOMETRIC as i64),
+        ("TEXSPACE_RULE_HARMONIC", RULE_HARMONIC as i64),
+        ("TEXSPACE_RULE_FIXED", RULE_FIXED as i64),
+        ("TEXSPACE_MODE_DIRECTION", MODE_DIRECTION as i64),
+        ("TEXSPACE_MODE_VECTOR", MODE_VECTOR as i64),
+        ("TEXSPACE_VERSION_MAJOR", env!("CARGO_PKG_VERSION_MAJOR").parse().unwrap()),
+        ("TEXSPACE_VERSION_MINOR", env!("CARGO_PKG_VERSION_MINOR").parse().unwrap()),
+        ("TEXSPACE_VERSION_PATCH", env!("CARGO_PKG_VERSION_PATCH").parse().unwrap()),
+    ]
+}
+
+#[test]
+fn options_layout_and_constants_match_the_c_compiler() {
+    let Some(c) = c_values() else { return };
+    let get = |k: &str| {
+        c.iter()
+            .find(|(n, _)| n == k)
+            .unwrap_or_else(|| panic!("{k} not printed"))
+            .1
+            .clone()
+    };
+    type O = texspace_options;
+    let fields = [
+        ("size", offset_of!(O, size), 4),
+        ("rule", offset_of!(O, rule), 4),
+        ("fixed_scale", offset_of!(O, fixed_scale), 4),
+        ("depth", offset_of!(O, depth), 4),
+        ("mode", offset_of!(O, mode), 4),
+        ("threads", offset_of!(O, threads), 4),
+    ];
+    for (f, off, size) in fields {
+        assert_eq!(get(&format!("offsetof(texspace_options, {f})")), off.to_string(), "offset of {f}");
+        assert_eq!(get(&format!("sizeof(((texspace_options*)0)->{f})")), size.to_string(), "size of {f}");
+    }
+    assert_eq!(get("sizeof(texspace_options)"), size_of::<O>().to_string());
+    assert_eq!(get("_Alignof(texspace_options)"), core::mem::align_of::<O>().to_string());
+    assert_eq!(get("sizeof(texspace_rule)"), "4");
+    assert_eq!(get("sizeof(texspace_mode)"), "4");
+    for (name, value) in constants() {
+        assert_eq!(get(name), value.to_string(), "{name}");
+    }
+    assert_eq!(get("TEXSPACE_VERSION"), env!("CARGO_PKG_VERSION"));
+}
+
+/// The functions a text declares or defines: `texspace_NAME(` after a
+/// return type in the header, after `extern "C" fn` in the source.
+fn names(text: &str, after: &str) -> Vec<String> {
+    let mut v: Vec<String> = text
+        .match_indices(after)
+        .filter_map(|(i, _)| {
+            let rest = &text[i + after.len()..];
+            let rest = rest.trim_start_matches(['*', ' ']);
+            let end = rest.find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))?;
+            (rest[end..].starts_with('(') && rest.starts_with("texspace_")).then(|| rest[..end].to_string())
+        })
+        .collect();
+    v.sort();
+    v.dedup();
+    v
+}
+
+#[test]
+fn the_header_declares_exactly_the_exported_functions() {
+    let header = std::fs::read_to_string(crate_dir().join("include/texspace.h")).unwrap();
+    let source = std::fs::read_to_string(crate_dir().join("src/lib.rs")).unwrap();
+    let mut declared = Vec::new();
+    for ty in ["void ", "int ", "const char* "] {
+        declared.extend(names(&header, ty));
+    }
+    declared.sort();
+    let exported = names(&source, "extern \"C\" fn ");
+    assert_eq!(exported.len(), 10, "{exported:?}");
+    assert_eq!(declared, exported);
+    // Every exported definition carries #[unsafe(no_mangle)].
+    assert_eq!(source.matches("#[unsafe(no_mangle)]").count(), exported.len());
+}
+
+#[test]
+fn status_names_are_the_cores() {
+    for code in 0..=255u8 {
+        let c = unsafe { CStr::from_ptr(texspace_status_name(code as u32)) };
+        assert_eq!(c.to_str().unwrap(), Status(code).name(), "status {code}");
+    }
+    let c = unsafe { CStr::from_ptr(texspace_status_name(256)) };
+    assert_eq!(c.to_str().unwrap(), "invalid status");
+}
+
+fn last_error() -> String {
+    unsafe { CStr::from_ptr(texspace_last_error()) }.to_string_lossy().into_owned()
+}
+
+#[test]
+fn worked_example_through_the_abi_is_the_cores_texture_frame() {
+    // SPEC §9, every rule, in f64, interleaved (xyz st) against the core.
+    let p = [[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+    let c = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
+    let buf: Vec<f64> = (0..3).flat_map(|i| [p[i][0], p[i][1], p[i][2], c[i][0], c[i][1]]).collect();
+    for rule in 0..=RULE_FIXED {
+        let mut o = texspace_options::default();
+        unsafe { texspace_options_default(&mut o) };
+        o.rule = rule;
+        o.fixed_scale = 0.75;
+        let opts = unsafe { input::options(&o) }.unwrap();
+        let want = texspace_core::texture_frame(&p, &c, &opts.frame);
+        let mut m = [0.0f64; 9];
+        let mut st = [9u8];
+        let r = unsafe {
+            texspace_frames_f64(m.as_mut_ptr(), st.as_mut_ptr(), core::ptr::null(), 1, buf.as_ptr(), 40, buf.as_ptr().add(3), 40, 3, &o)
+        };
+        assert_eq!(r, 0, "{}", last_error());
+        assert_eq!(m, *want.matrix.as_flattened(), "rule {rule}");
+        assert_eq!(st[0], 0);
+        // b/a of SPEC §9 by hand (estimate sqrt(2.5), isotropic |q0|/|d0| = 2, lower 1, upper 2, ...).
+        let ba = [2.5f64.sqrt(), 2.0, 1.0, 2.0, 1.5, 2f64.sqrt(), 4.0 / 3.0, 0.75][rule as usize];
+        assert!((m[8] - ba).abs() <= 4.0 * f64::EPSILON * ba, "rule {rule}: b/a {} vs {ba}", m[8]);
+        assert_eq!([m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7]], [2.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
+    }
+}
+
+#[test]
+fn an_error_writes_nothing_and_names_the_vertex() {
+    let p = [0.0f32, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, f32::NAN, 0.0];
+    let c = [0.0f32, 0.0, 1.0, 0.0, 0.0, 1.0];
+    let mut m = [7.0f32; 9];
+    let mut st = [9u8];
+    let r = unsafe {
+        texspace_frames_f32(m.as_mut_ptr(), st.as_mut_ptr(), core::ptr::null(), 1, p.as_ptr(), 0, c.as_ptr(), 0, 3, core::ptr::null())
+    };
+    assert_eq!(r, TEXSPACE_ERROR_NON_FINITE);
+    assert_eq!((m, st), ([7.0; 9], [9]));
+    assert_eq!(last_error(), "texspace_frames_f32: positions: vertex 2 is [0.0, NaN, 0.0]: every coordinate must be finite");
+}
