@@ -79,9 +79,9 @@ unsafe fn frames<S: Real>(
     options: *const texspace_options,
 ) -> Result<(), Error> {
     let opts = input::options(options)?;
-    let mesh = Mesh::new(indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count)?;
     let mut out = Output::<[[S; 3]; 3]>::new(frames.cast(), triangle_count, "frames", false)?;
     let mut st = Output::<Status>::new(status.cast(), triangle_count, "status", true)?;
+    let mesh = Mesh::new(indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count)?;
     batch::frames(&mesh.view(), &opts, out.slice(), st.slice()).map_err(core_error)?;
     out.finish();
     st.finish();
@@ -106,8 +106,6 @@ unsafe fn lights<S: Real>(
 ) -> Result<(), Error> {
     let opts = input::options(options)?;
     let point = point_lights != 0;
-    let list = input::lights(lights, light_count, point)?;
-    let mesh = Mesh::new(indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count)?;
     let n = triangle_count.checked_mul(light_count).ok_or_else(|| {
         Error::new(
             TEXSPACE_ERROR_BAD_ARGUMENT,
@@ -116,6 +114,8 @@ unsafe fn lights<S: Real>(
     })?;
     let mut out = Output::<[S; 3]>::new(directions.cast(), n, "directions", false)?;
     let mut st = Output::<Status>::new(status.cast(), triangle_count, "status", true)?;
+    let list = input::lights(lights, light_count, point)?;
+    let mesh = Mesh::new(indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count)?;
     let l = if point { Lights::Point(&list) } else { Lights::Directional(&list) };
     batch::lights(&mesh.view(), &opts, l, out.slice(), st.slice()).map_err(core_error)?;
     out.finish();
@@ -138,9 +138,9 @@ unsafe fn affine<S: Real>(
     options: *const texspace_options,
 ) -> Result<(), Error> {
     let opts = input::options(options)?;
-    let mesh = Mesh::new(indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count)?;
     let mut out = Output::<[[S; 4]; 4]>::new(matrices.cast(), triangle_count, "matrices", false)?;
     let mut st = Output::<Status>::new(status.cast(), triangle_count, "status", true)?;
+    let mesh = Mesh::new(indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count)?;
     batch::point_matrices(&mesh.view(), &opts, inverse_transpose != 0, out.slice(), st.slice()).map_err(core_error)?;
     out.finish();
     st.finish();
