@@ -202,7 +202,7 @@ fn main() {
                     k += 1;
                     let t = 1 + rng.below(if small { 60 } else { 400 }) as usize;
                     let lights = if kind == 1 { light_counts[k % light_counts.len()] } else { 0 };
-                    let flag = kind != 0 && k % 2 == 0;
+                    let flag = kind != 0 && k.is_multiple_of(2);
                     let light_list = (0..lights)
                         .map(|_| [rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0)])
                         .collect();
@@ -210,7 +210,7 @@ fn main() {
                         kind,
                         rule,
                         fixed_scale: 0.375 + rng.below(5) as f32 * 0.5,
-                        depth: if k % 3 == 0 { 2.5 } else { 1.0 },
+                        depth: if k.is_multiple_of(3) { 2.5 } else { 1.0 },
                         mode,
                         threads: threads[k % 3],
                         lights,

@@ -3,9 +3,10 @@
 //! where they are interleaved or misaligned), the indices and the outputs.
 
 use crate::error::*;
-use core::mem::{align_of, size_of};
+use core::mem::size_of;
 use std::borrow::Cow;
-use texspace_core::{BatchOptions, FrameOptions, Mode, NormalScale, Real, Stores};
+use crate::scan::{first_non_finite, first_out_of_range, Coord};
+use texspace_core::{BatchOptions, FrameOptions, Mode, NormalScale, Stores};
 
 /// The ABI's options struct (`texspace_options` in `texspace.h`). The enum
 /// fields are plain integers here: a C caller may store any value in them,
@@ -143,13 +144,15 @@ pub type Rows<'a, S, const N: usize> = Cow<'a, [[S; N]]>;
 /// # Safety
 /// `ptr` is NULL or valid for reads of `(count − 1)·stride + N·sizeof(S)`
 /// bytes.
-pub unsafe fn rows<'a, S: Real, const N: usize>(
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn rows<'a, S: Coord, const N: usize>(
     ptr: *const S,
     stride: usize,
     count: usize,
     what: &str,
     stride_name: &str,
     unit: &str,
+    threads: usize,
 ) -> Result<Rows<'a, S, N>, Error> {
     let elem = N * size_of::<S>();
     let stride = if stride == 0 { elem } else { stride };
@@ -178,7 +181,7 @@ pub unsafe fn rows<'a, S: Real, const N: usize>(
             format!("{what}: vertex_count {count} with a stride of {stride} bytes exceeds the address space"),
         ));
     }
-    let rows: Rows<S, N> = if stride == elem && ptr as usize % align_of::<S>() == 0 {
+    let rows: Rows<S, N> = if stride == elem && ptr.is_aligned() {
         // SAFETY: packed, aligned and valid for `count · elem` bytes (the
         // caller's contract); `[S; N]` has the layout of N consecutive S.
         Cow::Borrowed(core::slice::from_raw_parts(ptr.cast::<[S; N]>(), count))
@@ -196,7 +199,7 @@ pub unsafe fn rows<'a, S: Real, const N: usize>(
         v.extend((0..count).map(|i| core::ptr::read_unaligned(base.add(i * stride).cast::<[S; N]>())));
         Cow::Owned(v)
     };
-    if let Some(i) = first_non_finite(&rows) {
+    if let Some(i) = first_non_finite(&rows, threads) {
         return Err(Error::new(
             TEXSPACE_ERROR_NON_FINITE,
             format!(
@@ -206,26 +209,6 @@ pub unsafe fn rows<'a, S: Real, const N: usize>(
         ));
     }
     Ok(rows)
-}
-
-/// The first row with an infinite or NaN entry. Blocks are tested without
-/// early exit (so the test vectorises), the offending row found after.
-pub fn first_non_finite<S: Real, const N: usize>(rows: &[[S; N]]) -> Option<usize> {
-    const BLOCK: usize = 512;
-    rows.chunks(BLOCK).enumerate().find_map(|(b, block)| {
-        let finite = block
-            .iter()
-            .flatten()
-            .fold(true, |all, x| all & x.to_f64().is_finite());
-        if finite {
-            None
-        } else {
-            block
-                .iter()
-                .position(|r| !r.iter().all(|x| x.to_f64().is_finite()))
-                .map(|i| b * BLOCK + i)
-        }
-    })
 }
 
 /// The triangles: `triangle_count` index triples checked against
@@ -238,6 +221,7 @@ pub unsafe fn triangles<'a>(
     indices: *const u32,
     triangle_count: usize,
     vertex_count: usize,
+    threads: usize,
 ) -> Result<Option<Cow<'a, [[u32; 3]]>>, Error> {
     if indices.is_null() {
         if triangle_count.checked_mul(3) != Some(vertex_count) {
@@ -260,7 +244,7 @@ pub unsafe fn triangles<'a>(
             format!("triangle_count {triangle_count} exceeds the address space"),
         ));
     }
-    let ix: Cow<[[u32; 3]]> = if indices as usize % align_of::<u32>() == 0 {
+    let ix: Cow<[[u32; 3]]> = if indices.is_aligned() {
         // SAFETY: aligned and valid for 3·triangle_count u32 (the contract).
         Cow::Borrowed(core::slice::from_raw_parts(indices.cast::<[u32; 3]>(), triangle_count))
     } else {
@@ -271,25 +255,14 @@ pub unsafe fn triangles<'a>(
         v.extend((0..triangle_count).map(|t| core::ptr::read_unaligned(base.add(t))));
         Cow::Owned(v)
     };
-    // The largest index decides; vertex_count ≥ 2³² admits every index.
-    const BLOCK: usize = 1024;
-    for (b, block) in ix.chunks(BLOCK).enumerate() {
-        let max = block.iter().flatten().fold(0u32, |m, &i| m.max(i));
-        if (max as usize) < vertex_count {
-            continue;
-        }
-        for (i, tri) in block.iter().enumerate() {
-            if let Some(corner) = tri.iter().position(|&v| v as usize >= vertex_count) {
-                return Err(Error::new(
-                    TEXSPACE_ERROR_INDEX_OUT_OF_RANGE,
-                    format!(
-                        "indices: triangle {}, corner {corner} refers to vertex {}, but vertex_count is {vertex_count}",
-                        b * BLOCK + i,
-                        tri[corner]
-                    ),
-                ));
-            }
-        }
+    if let Some((t, corner)) = first_out_of_range(&ix, vertex_count, threads) {
+        return Err(Error::new(
+            TEXSPACE_ERROR_INDEX_OUT_OF_RANGE,
+            format!(
+                "indices: triangle {t}, corner {corner} refers to vertex {}, but vertex_count is {vertex_count}",
+                ix[t][corner]
+            ),
+        ));
     }
     Ok(Some(ix))
 }
@@ -298,7 +271,7 @@ pub unsafe fn triangles<'a>(
 ///
 /// # Safety
 /// `lights` is NULL or valid for reads of `3·count` scalars.
-pub unsafe fn lights<'a, S: Real>(
+pub unsafe fn lights<'a, S: Coord>(
     lights: *const S,
     count: usize,
     point: bool,
@@ -306,7 +279,7 @@ pub unsafe fn lights<'a, S: Real>(
     if count > 0 && lights.is_null() {
         return Err(Error::new(TEXSPACE_ERROR_NULL, format!("lights is NULL but light_count is {count}")));
     }
-    let list = rows::<S, 3>(lights, 0, count, "lights", "the light stride", "light")?;
+    let list = rows::<S, 3>(lights, 0, count, "lights", "the light stride", "light", 1)?;
     if !point {
         if let Some(i) = list.iter().position(|l| l.iter().all(|x| x.to_f64() == 0.0)) {
             return Err(Error::new(
@@ -342,7 +315,7 @@ impl<'a, T: Copy + Default> Output<'a, T> {
         if len > 0 && dst.is_null() && !nullable {
             return Err(Error::new(TEXSPACE_ERROR_NULL, format!("{what} is NULL")));
         }
-        let scratch = if len > 0 && (dst.is_null() || dst as usize % align_of::<T>() != 0) {
+        let scratch = if len > 0 && (dst.is_null() || !dst.is_aligned()) {
             let mut v = Vec::new();
             v.try_reserve_exact(len)
                 .map_err(|_| Error::new(TEXSPACE_ERROR_OUT_OF_MEMORY, format!("{what}: could not allocate scratch")))?;

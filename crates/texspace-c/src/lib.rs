@@ -16,6 +16,7 @@
 
 mod error;
 mod input;
+mod scan;
 #[cfg(test)]
 mod tests;
 
@@ -23,7 +24,8 @@ use core::ffi::{c_char, c_int};
 use error::*;
 pub use input::texspace_options;
 use input::Output;
-use texspace_core::{batch, BatchError, Lights, MeshView, Real, Status};
+use scan::Coord;
+use texspace_core::{batch, BatchError, Lights, MeshView, Status};
 
 fn core_error(e: BatchError) -> Error {
     let code = match e {
@@ -37,15 +39,16 @@ fn core_error(e: BatchError) -> Error {
 }
 
 /// The checked inputs of one mesh call, borrowed or gathered.
-struct Mesh<'a, S: Real> {
+struct Mesh<'a, S: Coord> {
     positions: input::Rows<'a, S, 3>,
     uvs: input::Rows<'a, S, 2>,
     indices: Option<std::borrow::Cow<'a, [[u32; 3]]>>,
 }
 
-impl<S: Real> Mesh<'_, S> {
+impl<S: Coord> Mesh<'_, S> {
     /// # Safety
     /// The pointers as the header's contract for the mesh arguments says.
+    #[allow(clippy::too_many_arguments)]
     unsafe fn new(
         indices: *const u32,
         triangle_count: usize,
@@ -54,10 +57,13 @@ impl<S: Real> Mesh<'_, S> {
         uvs: *const S,
         uv_stride: usize,
         vertex_count: usize,
+        threads: Option<usize>,
     ) -> Result<Self, Error> {
-        let indices = input::triangles(indices, triangle_count, vertex_count)?;
-        let positions = input::rows(positions, position_stride, vertex_count, "positions", "position_stride", "vertex")?;
-        let uvs = input::rows(uvs, uv_stride, vertex_count, "uvs", "uv_stride", "vertex")?;
+        let threads = scan::scan_threads(threads);
+        let indices = input::triangles(indices, triangle_count, vertex_count, threads)?;
+        let positions =
+            input::rows(positions, position_stride, vertex_count, "positions", "position_stride", "vertex", threads)?;
+        let uvs = input::rows(uvs, uv_stride, vertex_count, "uvs", "uv_stride", "vertex", threads)?;
         Ok(Mesh { positions, uvs, indices })
     }
     fn view(&self) -> MeshView<'_, S> {
@@ -66,7 +72,7 @@ impl<S: Real> Mesh<'_, S> {
 }
 
 #[allow(clippy::too_many_arguments)]
-unsafe fn frames<S: Real>(
+unsafe fn frames<S: Coord>(
     frames: *mut S,
     status: *mut u8,
     indices: *const u32,
@@ -81,7 +87,7 @@ unsafe fn frames<S: Real>(
     let opts = input::options(options)?;
     let mut out = Output::<[[S; 3]; 3]>::new(frames.cast(), triangle_count, "frames", false)?;
     let mut st = Output::<Status>::new(status.cast(), triangle_count, "status", true)?;
-    let mesh = Mesh::new(indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count)?;
+    let mesh = Mesh::new(indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count, opts.threads)?;
     batch::frames(&mesh.view(), &opts, out.slice(), st.slice()).map_err(core_error)?;
     out.finish();
     st.finish();
@@ -89,7 +95,7 @@ unsafe fn frames<S: Real>(
 }
 
 #[allow(clippy::too_many_arguments)]
-unsafe fn lights<S: Real>(
+unsafe fn lights<S: Coord>(
     directions: *mut S,
     status: *mut u8,
     lights: *const S,
@@ -115,7 +121,7 @@ unsafe fn lights<S: Real>(
     let mut out = Output::<[S; 3]>::new(directions.cast(), n, "directions", false)?;
     let mut st = Output::<Status>::new(status.cast(), triangle_count, "status", true)?;
     let list = input::lights(lights, light_count, point)?;
-    let mesh = Mesh::new(indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count)?;
+    let mesh = Mesh::new(indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count, opts.threads)?;
     let l = if point { Lights::Point(&list) } else { Lights::Directional(&list) };
     batch::lights(&mesh.view(), &opts, l, out.slice(), st.slice()).map_err(core_error)?;
     out.finish();
@@ -124,7 +130,7 @@ unsafe fn lights<S: Real>(
 }
 
 #[allow(clippy::too_many_arguments)]
-unsafe fn affine<S: Real>(
+unsafe fn affine<S: Coord>(
     matrices: *mut S,
     status: *mut u8,
     inverse_transpose: c_int,
@@ -140,7 +146,7 @@ unsafe fn affine<S: Real>(
     let opts = input::options(options)?;
     let mut out = Output::<[[S; 4]; 4]>::new(matrices.cast(), triangle_count, "matrices", false)?;
     let mut st = Output::<Status>::new(status.cast(), triangle_count, "status", true)?;
-    let mesh = Mesh::new(indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count)?;
+    let mesh = Mesh::new(indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count, opts.threads)?;
     batch::point_matrices(&mesh.view(), &opts, inverse_transpose != 0, out.slice(), st.slice()).map_err(core_error)?;
     out.finish();
     st.finish();

@@ -1,0 +1,167 @@
+//! The input scans every call makes before it writes: every vertex
+//! coordinate finite, every index below the vertex count. Written to
+//! vectorise (no early exit inside a block; non-finite is an exponent of all
+//! ones, tested on the bits) and spread over threads for large inputs, so
+//! that the checks cost a small part of the batch they guard.
+
+use texspace_core::Real;
+
+/// A coordinate type whose non-finite values can be told from the bits.
+pub trait Coord: Real {
+    /// True for ±∞ and NaN: the exponent field is all ones.
+    fn non_finite(self) -> bool;
+}
+
+impl Coord for f32 {
+    #[inline(always)]
+    fn non_finite(self) -> bool {
+        const EXP: u32 = 0x7f80_0000;
+        self.to_bits() & EXP == EXP
+    }
+}
+
+impl Coord for f64 {
+    #[inline(always)]
+    fn non_finite(self) -> bool {
+        const EXP: u64 = 0x7ff0_0000_0000_0000;
+        self.to_bits() & EXP == EXP
+    }
+}
+
+/// Elements from which a scan is split over threads.
+const PARALLEL_FROM: usize = 1 << 16;
+
+/// The threads a scan may use: those the call asked for, or all cores.
+pub fn scan_threads(threads: Option<usize>) -> usize {
+    threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .clamp(1, 16)
+}
+
+/// `find(part)` over consecutive parts of `items` (on `threads` threads when
+/// large); the first part's answer, offset to an index into `items`.
+fn first_in_parts<T: Sync>(items: &[T], threads: usize, find: impl Fn(&[T]) -> Option<usize> + Sync) -> Option<usize> {
+    if threads <= 1 || items.len() < PARALLEL_FROM {
+        return find(items);
+    }
+    let part = items.len().div_ceil(threads);
+    let find = &find;
+    let found: Vec<Option<usize>> = std::thread::scope(|s| {
+        let parts: Vec<_> = items
+            .chunks(part)
+            .enumerate()
+            .map(|(k, chunk)| {
+                let job = move || find(chunk).map(|i| k * part + i);
+                // A thread the system refuses: that part is scanned here.
+                std::thread::Builder::new().spawn_scoped(s, job).map_err(|_| job())
+            })
+            .collect();
+        parts
+            .into_iter()
+            .map(|p| match p {
+                Ok(h) => h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)),
+                Err(inline) => inline,
+            })
+            .collect()
+    });
+    found.into_iter().flatten().next()
+}
+
+/// The first row holding an infinite or NaN coordinate.
+pub fn first_non_finite<S: Coord, const N: usize>(rows: &[[S; N]], threads: usize) -> Option<usize> {
+    first_in_parts(rows, threads, |rows| {
+        const BLOCK: usize = 1024;
+        rows.chunks(BLOCK).enumerate().find_map(|(b, block)| {
+            let bad = block
+                .as_flattened()
+                .iter()
+                .fold(0u32, |n, &x| n + x.non_finite() as u32);
+            if bad == 0 {
+                return None;
+            }
+            block
+                .iter()
+                .position(|r| r.iter().any(|&x| x.non_finite()))
+                .map(|i| b * BLOCK + i)
+        })
+    })
+}
+
+/// The first triangle with an index `>= vertex_count`, and its corner.
+pub fn first_out_of_range(ix: &[[u32; 3]], vertex_count: usize, threads: usize) -> Option<(usize, usize)> {
+    if vertex_count > u32::MAX as usize {
+        return None; // every u32 index is in range
+    }
+    let v = vertex_count as u32;
+    let t = first_in_parts(ix, threads, |ix| {
+        const BLOCK: usize = 1024;
+        ix.chunks(BLOCK).enumerate().find_map(|(b, block)| {
+            let bad = block.as_flattened().iter().fold(0u32, |n, &i| n + (i >= v) as u32);
+            if bad == 0 {
+                return None;
+            }
+            block.iter().position(|tri| tri.iter().any(|&i| i >= v)).map(|i| b * BLOCK + i)
+        })
+    })?;
+    Some((t, ix[t].iter().position(|&i| i >= v).unwrap_or(0)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn non_finite_is_exactly_not_is_finite() {
+        for x in [0.0f32, -0.0, 1.0, f32::MAX, f32::MIN_POSITIVE, 1e-45, f32::INFINITY, f32::NEG_INFINITY, f32::NAN, -f32::NAN] {
+            assert_eq!(x.non_finite(), !x.is_finite(), "{x}");
+            assert_eq!((x as f64).non_finite(), !(x as f64).is_finite(), "{x}");
+        }
+        assert!(f32::from_bits(0x7f80_0001).non_finite() && f64::from_bits(0xfff0_0000_0000_0001).non_finite());
+    }
+
+    #[test]
+    fn the_first_bad_row_is_found_at_every_position_and_thread_count() {
+        let n = 3 * PARALLEL_FROM + 5;
+        let mut rows = vec![[1.0f32, 2.0, 3.0]; n];
+        let mut ix = vec![[0u32, 1, 2]; n];
+        assert_eq!(first_non_finite(&rows, 4), None);
+        assert_eq!(first_out_of_range(&ix, 3, 4), None);
+        for bad in [0, 1023, 1024, PARALLEL_FROM + 7, n - 1] {
+            for threads in [1, 2, 3, 7] {
+                rows[bad][2] = f32::NAN;
+                rows[n - 1 - bad / 2][0] = f32::INFINITY; // a later one loses
+                assert_eq!(first_non_finite(&rows, threads), Some(bad.min(n - 1 - bad / 2)), "{bad} {threads}");
+                rows[bad] = [1.0, 2.0, 3.0];
+                rows[n - 1 - bad / 2] = [1.0, 2.0, 3.0];
+                ix[bad][1] = 3;
+                assert_eq!(first_out_of_range(&ix, 3, threads), Some((bad, 1)), "{bad} {threads}");
+                ix[bad][1] = 1;
+            }
+        }
+        assert_eq!(first_out_of_range(&[[u32::MAX, 0, 0]], 1 << 33, 1), None);
+    }
+}
+
+#[cfg(test)]
+mod speed {
+    #[test]
+    #[ignore]
+    fn scan_speed() {
+        let v = 2_000_000;
+        let p = vec![[0.5f32, 1.0, 2.0]; v];
+        let ix: Vec<[u32; 3]> = (0..4_000_000u32).map(|i| [i / 2, i / 2 + 1, i / 2 + 2]).collect();
+        for threads in [1, 2] {
+            let s = std::time::Instant::now();
+            for _ in 0..10 {
+                assert!(super::first_non_finite(&p, threads).is_none());
+            }
+            let a = s.elapsed().as_secs_f64() * 100.0;
+            let s = std::time::Instant::now();
+            for _ in 0..10 {
+                assert!(super::first_out_of_range(&ix, v + 3, threads).is_none());
+            }
+            let b = s.elapsed().as_secs_f64() * 100.0;
+            eprintln!("threads {threads}: positions {a:.2} ms, indices {b:.2} ms");
+        }
+    }
+}
