@@ -33,8 +33,10 @@ const PARALLEL_FROM: usize = 1 << 16;
 
 /// The threads a scan may use: those the call asked for, or all cores.
 pub fn scan_threads(threads: Option<usize>) -> usize {
+    // available_parallelism reads cgroup files on Linux: once per process.
+    static CORES: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
     threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .unwrap_or_else(|| *CORES.get_or_init(|| std::thread::available_parallelism().map_or(1, |n| n.get())))
         .clamp(1, 16)
 }
 
@@ -67,15 +69,70 @@ fn first_in_parts<T: Sync>(items: &[T], threads: usize, find: impl Fn(&[T]) -> O
     found.into_iter().flatten().next()
 }
 
+/// How many of `xs` are not finite (the loop that must vectorise).
+#[inline(always)]
+fn count_non_finite<S: Coord>(xs: &[S]) -> u32 {
+    xs.iter().fold(0u32, |n, &x| n + x.non_finite() as u32)
+}
+
+/// How many of `ix` are `>= v`.
+#[inline(always)]
+fn count_at_least(ix: &[u32], v: u32) -> u32 {
+    ix.iter().fold(0u32, |n, &i| n + (i >= v) as u32)
+}
+
+/// The same loops compiled for AVX2, taken when the CPU has it (twice the
+/// lanes of the x86-64 baseline the library is built for).
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::Coord;
+    #[target_feature(enable = "avx2")]
+    pub unsafe fn count_non_finite<S: Coord>(xs: &[S]) -> u32 {
+        super::count_non_finite(xs)
+    }
+    #[target_feature(enable = "avx2")]
+    pub unsafe fn count_at_least(ix: &[u32], v: u32) -> u32 {
+        super::count_at_least(ix, v)
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+fn has_avx2() -> bool {
+    std::arch::is_x86_feature_detected!("avx2")
+}
+
+fn count_non_finite_fast<S: Coord>(xs: &[S], avx2: bool) -> u32 {
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: the CPU has AVX2 (checked by the caller with has_avx2).
+        return unsafe { avx2::count_non_finite(xs) };
+    }
+    let _ = avx2;
+    count_non_finite(xs)
+}
+
+fn count_at_least_fast(ix: &[u32], v: u32, avx2: bool) -> u32 {
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: as above.
+        return unsafe { avx2::count_at_least(ix, v) };
+    }
+    let _ = avx2;
+    count_at_least(ix, v)
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+fn has_avx2() -> bool {
+    false
+}
+
 /// The first row holding an infinite or NaN coordinate.
 pub fn first_non_finite<S: Coord, const N: usize>(rows: &[[S; N]], threads: usize) -> Option<usize> {
+    let avx2 = has_avx2();
     first_in_parts(rows, threads, |rows| {
         const BLOCK: usize = 1024;
         rows.chunks(BLOCK).enumerate().find_map(|(b, block)| {
-            let bad = block
-                .as_flattened()
-                .iter()
-                .fold(0u32, |n, &x| n + x.non_finite() as u32);
+            let bad = count_non_finite_fast(block.as_flattened(), avx2);
             if bad == 0 {
                 return None;
             }
@@ -93,10 +150,11 @@ pub fn first_out_of_range(ix: &[[u32; 3]], vertex_count: usize, threads: usize) 
         return None; // every u32 index is in range
     }
     let v = vertex_count as u32;
+    let avx2 = has_avx2();
     let t = first_in_parts(ix, threads, |ix| {
         const BLOCK: usize = 1024;
         ix.chunks(BLOCK).enumerate().find_map(|(b, block)| {
-            let bad = block.as_flattened().iter().fold(0u32, |n, &i| n + (i >= v) as u32);
+            let bad = count_at_least_fast(block.as_flattened(), v, avx2);
             if bad == 0 {
                 return None;
             }
@@ -117,6 +175,19 @@ mod tests {
             assert_eq!((x as f64).non_finite(), !(x as f64).is_finite(), "{x}");
         }
         assert!(f32::from_bits(0x7f80_0001).non_finite() && f64::from_bits(0xfff0_0000_0000_0001).non_finite());
+    }
+
+    #[test]
+    fn the_avx2_and_baseline_loops_agree() {
+        let xs: Vec<f32> = (0..5000).map(|i| if i % 97 == 3 { f32::NAN } else if i % 89 == 1 { f32::NEG_INFINITY } else { i as f32 }).collect();
+        let ix: Vec<u32> = (0..5000).map(|i| (i * 7919) % 6007).collect();
+        let want = xs.iter().filter(|x| !x.is_finite()).count() as u32;
+        for avx2 in [false, has_avx2()] {
+            assert_eq!(count_non_finite_fast(&xs, avx2), want);
+            let ys: Vec<f64> = xs.iter().map(|&x| x as f64).collect();
+            assert_eq!(count_non_finite_fast(&ys, avx2), want);
+            assert_eq!(count_at_least_fast(&ix, 5000, avx2), ix.iter().filter(|&&i| i >= 5000).count() as u32);
+        }
     }
 
     #[test]
@@ -147,9 +218,9 @@ mod speed {
     #[test]
     #[ignore]
     fn scan_speed() {
-        let v = 2_000_000;
+        let v: usize = std::env::var("SCAN_V").map_or(2_000_000, |s| s.parse().unwrap());
         let p = vec![[0.5f32, 1.0, 2.0]; v];
-        let ix: Vec<[u32; 3]> = (0..4_000_000u32).map(|i| [i / 2, i / 2 + 1, i / 2 + 2]).collect();
+        let ix: Vec<[u32; 3]> = (0..2 * v as u32).map(|i| [i / 2, i / 2 + 1, i / 2 + 2]).collect();
         for threads in [1, 2] {
             let s = std::time::Instant::now();
             for _ in 0..10 {
