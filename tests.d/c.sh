@@ -59,6 +59,11 @@ extra=$(nm -D --defined-only "$prefix/lib/libtexspace.so" | awk '$2 ~ /^[TDBR]$/
 [ -z "$extra" ] || { echo "FAIL: the shared library exports more than the header: $extra"; exit 1; }
 echo "$(wc -l <"$work/declared") functions, declared = exported (shared and static)"
 
+# The README's example, cut out of its "From C and C++" section.
+sed -n '/^## From C and C++/,/^## Python/p' README.md | awk '/^```c$/ { f = 1; next } /^```$/ { f = 0 } f' |
+  grep -v '^#include' >"$work/readme_snippet.h"
+[ -s "$work/readme_snippet.h" ] || { echo "FAIL: no C example in the README's From C and C++ section"; exit 1; }
+
 run_all() { # run_all DIR: the tests and examples built into DIR
   "$1/test_c" "$work/vectors.bin"
   "$1/test_cpp"
@@ -77,6 +82,8 @@ if have pkg-config; then
   rpath=(-Wl,-rpath,"$prefix/lib")
   "$CC" "${cflags[@]}" "${tflags[@]}" crates/texspace-c/tests/c/test_texspace.c -o "$pc/test_c" "${tlibs[@]}" "${rpath[@]}" -lm -pthread
   "$CC" "${cflags[@]}" "${tflags[@]}" examples/c/frames.c -o "$pc/frames" "${tlibs[@]}" "${rpath[@]}"
+  "$CC" "${cflags[@]}" "${tflags[@]}" -I"$work" crates/texspace-c/tests/c/readme_example.c -o "$pc/readme" "${tlibs[@]}" "${rpath[@]}"
+  "$pc/readme"
   "$CXX" "${cxxflags[@]}" "${tflags[@]}" crates/texspace-c/tests/cpp/test_texspace.cpp -o "$pc/test_cpp" "${tlibs[@]}" "${rpath[@]}"
   "$CXX" "${cxxflags[@]}" "${tflags[@]}" examples/cpp/interleaved.cpp -o "$pc/interleaved" "${tlibs[@]}" "${rpath[@]}"
   run_all "$pc"
