@@ -164,157 +164,90 @@ pub unsafe extern "C" fn texspace_options_default(options: *mut texspace_options
     }
 }
 
-/// Per-triangle frames in `f32` (see `texspace.h`).
-///
-/// # Safety
-/// The pointer arguments as `texspace.h` documents them.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn texspace_frames_f32(
-    frames_out: *mut f32,
-    status: *mut u8,
-    indices: *const u32,
-    triangle_count: usize,
-    positions: *const f32,
-    position_stride: usize,
-    uvs: *const f32,
-    uv_stride: usize,
-    vertex_count: usize,
-    options: *const texspace_options,
-) -> c_int {
-    guard("texspace_frames_f32", || {
-        frames(frames_out, status, indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count, options)
-    })
+/// The exported entry points of one precision: frames, lights and the
+/// affine forms over `$s`, each running its generic body in [`guard`].
+macro_rules! exported {
+    ($s:ty, $frames:ident, $lights:ident, $affine:ident) => {
+        /// Per-triangle frames (see `texspace.h`).
+        ///
+        /// # Safety
+        /// The pointer arguments as `texspace.h` documents them.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $frames(
+            frames_out: *mut $s,
+            status: *mut u8,
+            indices: *const u32,
+            triangle_count: usize,
+            positions: *const $s,
+            position_stride: usize,
+            uvs: *const $s,
+            uv_stride: usize,
+            vertex_count: usize,
+            options: *const texspace_options,
+        ) -> c_int {
+            guard(stringify!($frames), || {
+                frames(frames_out, status, indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count, options)
+            })
+        }
+
+        /// Texture-space light directions (see `texspace.h`).
+        ///
+        /// # Safety
+        /// The pointer arguments as `texspace.h` documents them.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $lights(
+            directions: *mut $s,
+            status: *mut u8,
+            lights_in: *const $s,
+            light_count: usize,
+            point_lights: c_int,
+            indices: *const u32,
+            triangle_count: usize,
+            positions: *const $s,
+            position_stride: usize,
+            uvs: *const $s,
+            uv_stride: usize,
+            vertex_count: usize,
+            options: *const texspace_options,
+        ) -> c_int {
+            guard(stringify!($lights), || {
+                lights(
+                    directions, status, lights_in, light_count, point_lights, indices, triangle_count, positions,
+                    position_stride, uvs, uv_stride, vertex_count, options,
+                )
+            })
+        }
+
+        /// The 4×4 affine forms `A` or `(A⁻¹)ᵀ` (see `texspace.h`).
+        ///
+        /// # Safety
+        /// The pointer arguments as `texspace.h` documents them.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $affine(
+            matrices: *mut $s,
+            status: *mut u8,
+            inverse_transpose: c_int,
+            indices: *const u32,
+            triangle_count: usize,
+            positions: *const $s,
+            position_stride: usize,
+            uvs: *const $s,
+            uv_stride: usize,
+            vertex_count: usize,
+            options: *const texspace_options,
+        ) -> c_int {
+            guard(stringify!($affine), || {
+                affine(
+                    matrices, status, inverse_transpose, indices, triangle_count, positions, position_stride, uvs,
+                    uv_stride, vertex_count, options,
+                )
+            })
+        }
+    };
 }
 
-/// Per-triangle frames in `f64` (see `texspace.h`).
-///
-/// # Safety
-/// The pointer arguments as `texspace.h` documents them.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn texspace_frames_f64(
-    frames_out: *mut f64,
-    status: *mut u8,
-    indices: *const u32,
-    triangle_count: usize,
-    positions: *const f64,
-    position_stride: usize,
-    uvs: *const f64,
-    uv_stride: usize,
-    vertex_count: usize,
-    options: *const texspace_options,
-) -> c_int {
-    guard("texspace_frames_f64", || {
-        frames(frames_out, status, indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count, options)
-    })
-}
-
-/// Texture-space light directions in `f32` (see `texspace.h`).
-///
-/// # Safety
-/// The pointer arguments as `texspace.h` documents them.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn texspace_lights_f32(
-    directions: *mut f32,
-    status: *mut u8,
-    lights_in: *const f32,
-    light_count: usize,
-    point_lights: c_int,
-    indices: *const u32,
-    triangle_count: usize,
-    positions: *const f32,
-    position_stride: usize,
-    uvs: *const f32,
-    uv_stride: usize,
-    vertex_count: usize,
-    options: *const texspace_options,
-) -> c_int {
-    guard("texspace_lights_f32", || {
-        lights(
-            directions, status, lights_in, light_count, point_lights, indices, triangle_count, positions,
-            position_stride, uvs, uv_stride, vertex_count, options,
-        )
-    })
-}
-
-/// Texture-space light directions in `f64` (see `texspace.h`).
-///
-/// # Safety
-/// The pointer arguments as `texspace.h` documents them.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn texspace_lights_f64(
-    directions: *mut f64,
-    status: *mut u8,
-    lights_in: *const f64,
-    light_count: usize,
-    point_lights: c_int,
-    indices: *const u32,
-    triangle_count: usize,
-    positions: *const f64,
-    position_stride: usize,
-    uvs: *const f64,
-    uv_stride: usize,
-    vertex_count: usize,
-    options: *const texspace_options,
-) -> c_int {
-    guard("texspace_lights_f64", || {
-        lights(
-            directions, status, lights_in, light_count, point_lights, indices, triangle_count, positions,
-            position_stride, uvs, uv_stride, vertex_count, options,
-        )
-    })
-}
-
-/// The 4×4 affine forms `A` or `(A⁻¹)ᵀ` in `f32` (see `texspace.h`).
-///
-/// # Safety
-/// The pointer arguments as `texspace.h` documents them.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn texspace_affine_f32(
-    matrices: *mut f32,
-    status: *mut u8,
-    inverse_transpose: c_int,
-    indices: *const u32,
-    triangle_count: usize,
-    positions: *const f32,
-    position_stride: usize,
-    uvs: *const f32,
-    uv_stride: usize,
-    vertex_count: usize,
-    options: *const texspace_options,
-) -> c_int {
-    guard("texspace_affine_f32", || {
-        affine(
-            matrices, status, inverse_transpose, indices, triangle_count, positions, position_stride, uvs,
-            uv_stride, vertex_count, options,
-        )
-    })
-}
-
-/// The 4×4 affine forms `A` or `(A⁻¹)ᵀ` in `f64` (see `texspace.h`).
-///
-/// # Safety
-/// The pointer arguments as `texspace.h` documents them.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn texspace_affine_f64(
-    matrices: *mut f64,
-    status: *mut u8,
-    inverse_transpose: c_int,
-    indices: *const u32,
-    triangle_count: usize,
-    positions: *const f64,
-    position_stride: usize,
-    uvs: *const f64,
-    uv_stride: usize,
-    vertex_count: usize,
-    options: *const texspace_options,
-) -> c_int {
-    guard("texspace_affine_f64", || {
-        affine(
-            matrices, status, inverse_transpose, indices, triangle_count, positions, position_stride, uvs,
-            uv_stride, vertex_count, options,
-        )
-    })
-}
+exported!(f32, texspace_frames_f32, texspace_lights_f32, texspace_affine_f32);
+exported!(f64, texspace_frames_f64, texspace_lights_f64, texspace_affine_f64);
 
 /// The message of this thread's last failed call ("" before any).
 #[unsafe(no_mangle)]
