@@ -25,7 +25,7 @@ use error::*;
 pub use input::texspace_options;
 use input::Output;
 use scan::Coord;
-use texspace_core::{batch, BatchError, Lights, MeshView, Status};
+use texspace_core::{batch, BatchError, BatchOptions, Lights, MeshView, Status, Summary};
 
 fn core_error(e: BatchError) -> Error {
     let code = match e {
@@ -38,6 +38,17 @@ fn core_error(e: BatchError) -> Error {
     Error::new(code, e.to_string())
 }
 
+/// The mesh arguments of a call, as the caller passed them.
+struct MeshArgs<S> {
+    indices: *const u32,
+    triangle_count: usize,
+    positions: *const S,
+    position_stride: usize,
+    uvs: *const S,
+    uv_stride: usize,
+    vertex_count: usize,
+}
+
 /// The checked inputs of one mesh call, borrowed or gathered.
 struct Mesh<'a, S: Coord> {
     positions: input::Rows<'a, S, 3>,
@@ -48,22 +59,12 @@ struct Mesh<'a, S: Coord> {
 impl<S: Coord> Mesh<'_, S> {
     /// # Safety
     /// The pointers as the header's contract for the mesh arguments says.
-    #[allow(clippy::too_many_arguments)]
-    unsafe fn new(
-        indices: *const u32,
-        triangle_count: usize,
-        positions: *const S,
-        position_stride: usize,
-        uvs: *const S,
-        uv_stride: usize,
-        vertex_count: usize,
-        threads: Option<usize>,
-    ) -> Result<Self, Error> {
+    unsafe fn new(m: &MeshArgs<S>, threads: Option<usize>) -> Result<Self, Error> {
         let threads = scan::scan_threads(threads);
-        let indices = input::triangles(indices, triangle_count, vertex_count, threads)?;
+        let indices = input::triangles(m.indices, m.triangle_count, m.vertex_count, threads)?;
         let positions =
-            input::rows(positions, position_stride, vertex_count, "positions", "position_stride", "vertex", threads)?;
-        let uvs = input::rows(uvs, uv_stride, vertex_count, "uvs", "uv_stride", "vertex", threads)?;
+            input::rows(m.positions, m.position_stride, m.vertex_count, "positions", "position_stride", "vertex", threads)?;
+        let uvs = input::rows(m.uvs, m.uv_stride, m.vertex_count, "uvs", "uv_stride", "vertex", threads)?;
         Ok(Mesh { positions, uvs, indices })
     }
     fn view(&self) -> MeshView<'_, S> {
@@ -71,86 +72,64 @@ impl<S: Coord> Mesh<'_, S> {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-unsafe fn frames<S: Coord>(
-    frames: *mut S,
+/// One batch call: the outputs (`len` elements of `T` at `out`, named
+/// `what`; the status), then the mesh, are checked before `compute` writes.
+unsafe fn batch_call<S: Coord, T: Copy + Default>(
+    out: *mut S,
+    len: usize,
+    what: &str,
     status: *mut u8,
-    indices: *const u32,
-    triangle_count: usize,
-    positions: *const S,
-    position_stride: usize,
-    uvs: *const S,
-    uv_stride: usize,
-    vertex_count: usize,
-    options: *const texspace_options,
+    m: &MeshArgs<S>,
+    opts: &BatchOptions,
+    compute: impl FnOnce(&MeshView<S>, &mut [T], &mut [Status]) -> Result<Summary, BatchError>,
 ) -> Result<(), Error> {
-    let opts = input::options(options)?;
-    let mut out = Output::<[[S; 3]; 3]>::new(frames.cast(), triangle_count, "frames", false)?;
-    let mut st = Output::<Status>::new(status.cast(), triangle_count, "status", true)?;
-    let mesh = Mesh::new(indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count, opts.threads)?;
-    batch::frames(&mesh.view(), &opts, out.slice(), st.slice()).map_err(core_error)?;
-    out.finish();
+    let mut o = Output::<T>::new(out.cast(), len, what, false)?;
+    let mut st = Output::<Status>::new(status.cast(), m.triangle_count, "status", true)?;
+    let mesh = Mesh::new(m, opts.threads)?;
+    compute(&mesh.view(), o.slice(), st.slice()).map_err(core_error)?;
+    o.finish();
     st.finish();
     Ok(())
 }
 
-#[allow(clippy::too_many_arguments)]
+unsafe fn frames<S: Coord>(out: *mut S, status: *mut u8, m: MeshArgs<S>, options: *const texspace_options) -> Result<(), Error> {
+    let opts = input::options(options)?;
+    batch_call::<S, [[S; 3]; 3]>(out, m.triangle_count, "frames", status, &m, &opts, |mesh, o, st| {
+        batch::frames(mesh, &opts, o, st)
+    })
+}
+
 unsafe fn lights<S: Coord>(
-    directions: *mut S,
+    out: *mut S,
     status: *mut u8,
     lights: *const S,
     light_count: usize,
     point_lights: c_int,
-    indices: *const u32,
-    triangle_count: usize,
-    positions: *const S,
-    position_stride: usize,
-    uvs: *const S,
-    uv_stride: usize,
-    vertex_count: usize,
+    m: MeshArgs<S>,
     options: *const texspace_options,
 ) -> Result<(), Error> {
     let opts = input::options(options)?;
     let point = point_lights != 0;
-    let n = triangle_count.checked_mul(light_count).ok_or_else(|| {
-        Error::new(
-            TEXSPACE_ERROR_BAD_ARGUMENT,
-            format!("directions: {triangle_count} triangles times {light_count} lights overflows"),
-        )
+    let t = m.triangle_count;
+    let n = t.checked_mul(light_count).ok_or_else(|| {
+        Error::new(TEXSPACE_ERROR_BAD_ARGUMENT, format!("directions: {t} triangles times {light_count} lights overflows"))
     })?;
-    let mut out = Output::<[S; 3]>::new(directions.cast(), n, "directions", false)?;
-    let mut st = Output::<Status>::new(status.cast(), triangle_count, "status", true)?;
     let list = input::lights(lights, light_count, point)?;
-    let mesh = Mesh::new(indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count, opts.threads)?;
     let l = if point { Lights::Point(&list) } else { Lights::Directional(&list) };
-    batch::lights(&mesh.view(), &opts, l, out.slice(), st.slice()).map_err(core_error)?;
-    out.finish();
-    st.finish();
-    Ok(())
+    batch_call::<S, [S; 3]>(out, n, "directions", status, &m, &opts, |mesh, o, st| batch::lights(mesh, &opts, l, o, st))
 }
 
-#[allow(clippy::too_many_arguments)]
 unsafe fn affine<S: Coord>(
-    matrices: *mut S,
+    out: *mut S,
     status: *mut u8,
     inverse_transpose: c_int,
-    indices: *const u32,
-    triangle_count: usize,
-    positions: *const S,
-    position_stride: usize,
-    uvs: *const S,
-    uv_stride: usize,
-    vertex_count: usize,
+    m: MeshArgs<S>,
     options: *const texspace_options,
 ) -> Result<(), Error> {
     let opts = input::options(options)?;
-    let mut out = Output::<[[S; 4]; 4]>::new(matrices.cast(), triangle_count, "matrices", false)?;
-    let mut st = Output::<Status>::new(status.cast(), triangle_count, "status", true)?;
-    let mesh = Mesh::new(indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count, opts.threads)?;
-    batch::point_matrices(&mesh.view(), &opts, inverse_transpose != 0, out.slice(), st.slice()).map_err(core_error)?;
-    out.finish();
-    st.finish();
-    Ok(())
+    batch_call::<S, [[S; 4]; 4]>(out, m.triangle_count, "matrices", status, &m, &opts, |mesh, o, st| {
+        batch::point_matrices(mesh, &opts, inverse_transpose != 0, o, st)
+    })
 }
 
 /// Fills `options` with the defaults (see `texspace.h`). NULL: nothing.
@@ -185,9 +164,8 @@ macro_rules! exported {
             vertex_count: usize,
             options: *const texspace_options,
         ) -> c_int {
-            guard(stringify!($frames), || {
-                frames(frames_out, status, indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count, options)
-            })
+            let m = MeshArgs { indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count };
+            guard(stringify!($frames), || frames(frames_out, status, m, options))
         }
 
         /// Texture-space light directions (see `texspace.h`).
@@ -210,12 +188,8 @@ macro_rules! exported {
             vertex_count: usize,
             options: *const texspace_options,
         ) -> c_int {
-            guard(stringify!($lights), || {
-                lights(
-                    directions, status, lights_in, light_count, point_lights, indices, triangle_count, positions,
-                    position_stride, uvs, uv_stride, vertex_count, options,
-                )
-            })
+            let m = MeshArgs { indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count };
+            guard(stringify!($lights), || lights(directions, status, lights_in, light_count, point_lights, m, options))
         }
 
         /// The 4×4 affine forms `A` or `(A⁻¹)ᵀ` (see `texspace.h`).
@@ -236,12 +210,8 @@ macro_rules! exported {
             vertex_count: usize,
             options: *const texspace_options,
         ) -> c_int {
-            guard(stringify!($affine), || {
-                affine(
-                    matrices, status, inverse_transpose, indices, triangle_count, positions, position_stride, uvs,
-                    uv_stride, vertex_count, options,
-                )
-            })
+            let m = MeshArgs { indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count };
+            guard(stringify!($affine), || affine(matrices, status, inverse_transpose, m, options))
         }
     };
 }

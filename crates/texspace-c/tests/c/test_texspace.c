@@ -464,7 +464,7 @@ static void test_errors(void)
 	EXPECT_ERROR(TEXSPACE_ERROR_NULL, "positions is NULL", texspace_frames_f32(out_f, out_s, NULL, 1, NULL, 0, C9, 0, 3, NULL));
 	EXPECT_ERROR(TEXSPACE_ERROR_NULL, "uvs is NULL", texspace_frames_f64(out_d, out_s, NULL, 1, P9d, 0, NULL, 0, 3, NULL));
 	EXPECT_ERROR(TEXSPACE_ERROR_NULL, "lights is NULL", texspace_lights_f32(out_f, out_s, NULL, 2, 0, NULL, 1, P9, 0, C9, 0, 3, NULL));
-	EXPECT_ERROR(TEXSPACE_ERROR_NULL, "directions is NULL", texspace_lights_f64(NULL, out_s, P9d, 1, 0, NULL, 1, P9d, 0, C9d, 0, 3, NULL));
+	EXPECT_ERROR(TEXSPACE_ERROR_NULL, "directions is NULL", texspace_lights_f64(NULL, out_s, P9d + 3, 1, 0, NULL, 1, P9d, 0, C9d, 0, 3, NULL));
 	EXPECT_ERROR(TEXSPACE_ERROR_NULL, "matrices is NULL", texspace_affine_f32(NULL, out_s, 0, NULL, 1, P9, 0, C9, 0, 3, NULL));
 
 	/* an index out of range: triangle 1, corner 1 */
