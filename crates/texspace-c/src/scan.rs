@@ -1,8 +1,9 @@
 //! The input scans every call makes before it writes: every vertex
 //! coordinate finite, every index below the vertex count. Written to
 //! vectorise (no early exit inside a block; non-finite is an exponent of all
-//! ones, tested on the bits) and spread over threads for large inputs, so
-//! that the checks cost a small part of the batch they guard.
+//! ones, tested on the bits) and spread over the core's thread pool for
+//! large inputs, so that the checks cost a small part of the batch they
+//! guard.
 
 use texspace_core::Real;
 
@@ -31,42 +32,24 @@ impl Coord for f64 {
 /// Elements from which a scan is split over threads.
 const PARALLEL_FROM: usize = 1 << 16;
 
-/// The threads a scan may use: those the call asked for, or all cores.
+/// Whether a scan may use threads: not when the call asked for one.
 pub fn scan_threads(threads: Option<usize>) -> usize {
-    // available_parallelism reads cgroup files on Linux: once per process.
-    static CORES: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
-    threads
-        .unwrap_or_else(|| *CORES.get_or_init(|| std::thread::available_parallelism().map_or(1, |n| n.get())))
-        .clamp(1, 16)
+    threads.unwrap_or_else(rayon::current_num_threads)
 }
 
-/// `find(part)` over consecutive parts of `items` (on `threads` threads when
-/// large); the first part's answer, offset to an index into `items`.
+/// `find(part)` over consecutive parts of `items` (in parallel on the
+/// global rayon pool, the core's, when large and `threads > 1`); the first
+/// part's answer, offset to an index into `items`.
 fn first_in_parts<T: Sync>(items: &[T], threads: usize, find: impl Fn(&[T]) -> Option<usize> + Sync) -> Option<usize> {
+    use rayon::prelude::*;
     if threads <= 1 || items.len() < PARALLEL_FROM {
         return find(items);
     }
-    let part = items.len().div_ceil(threads);
-    let find = &find;
-    let found: Vec<Option<usize>> = std::thread::scope(|s| {
-        let parts: Vec<_> = items
-            .chunks(part)
-            .enumerate()
-            .map(|(k, chunk)| {
-                let job = move || find(chunk).map(|i| k * part + i);
-                // A thread the system refuses: that part is scanned here.
-                std::thread::Builder::new().spawn_scoped(s, job).map_err(|_| job())
-            })
-            .collect();
-        parts
-            .into_iter()
-            .map(|p| match p {
-                Ok(h) => h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)),
-                Err(inline) => inline,
-            })
-            .collect()
-    });
-    found.into_iter().flatten().next()
+    let part = PARALLEL_FROM / 4;
+    items
+        .par_chunks(part)
+        .enumerate()
+        .find_map_first(|(k, chunk)| find(chunk).map(|i| k * part + i))
 }
 
 /// How many of `xs` are not finite (the loop that must vectorise).
