@@ -127,7 +127,8 @@ fi
 
 echo "-- valgrind memcheck"
 if have valgrind; then
-  valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=definite,indirect \
+  valgrind -q --error-exitcode=99 --leak-check=full --show-leak-kinds=definite,indirect \
+    --errors-for-leak-kinds=definite,indirect \
     "$work/pkg-config/test_c" "$work/vectors-small.bin" 2>"$work/valgrind.log" | tail -1 ||
     { cat "$work/valgrind.log"; echo "FAIL: valgrind memcheck"; exit 1; }
   # Only the warning about the deliberately huge allocation may appear.

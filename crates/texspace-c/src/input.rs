@@ -152,7 +152,7 @@ pub unsafe fn rows<'a, S: Coord, const N: usize>(
     what: &str,
     stride_name: &str,
     unit: &str,
-    threads: usize,
+    parallel: bool,
 ) -> Result<Rows<'a, S, N>, Error> {
     let elem = N * size_of::<S>();
     let stride = if stride == 0 { elem } else { stride };
@@ -199,7 +199,7 @@ pub unsafe fn rows<'a, S: Coord, const N: usize>(
         v.extend((0..count).map(|i| core::ptr::read_unaligned(base.add(i * stride).cast::<[S; N]>())));
         Cow::Owned(v)
     };
-    if let Some(i) = first_non_finite(&rows, threads) {
+    if let Some(i) = first_non_finite(&rows, parallel) {
         return Err(Error::new(
             TEXSPACE_ERROR_NON_FINITE,
             format!(
@@ -221,7 +221,7 @@ pub unsafe fn triangles<'a>(
     indices: *const u32,
     triangle_count: usize,
     vertex_count: usize,
-    threads: usize,
+    parallel: bool,
 ) -> Result<Option<Cow<'a, [[u32; 3]]>>, Error> {
     if indices.is_null() {
         if triangle_count.checked_mul(3) != Some(vertex_count) {
@@ -255,7 +255,7 @@ pub unsafe fn triangles<'a>(
         v.extend((0..triangle_count).map(|t| core::ptr::read_unaligned(base.add(t))));
         Cow::Owned(v)
     };
-    if let Some((t, corner)) = first_out_of_range(&ix, vertex_count, threads) {
+    if let Some((t, corner)) = first_out_of_range(&ix, vertex_count, parallel) {
         return Err(Error::new(
             TEXSPACE_ERROR_INDEX_OUT_OF_RANGE,
             format!(
@@ -279,7 +279,7 @@ pub unsafe fn lights<'a, S: Coord>(
     if count > 0 && lights.is_null() {
         return Err(Error::new(TEXSPACE_ERROR_NULL, format!("lights is NULL but light_count is {count}")));
     }
-    let list = rows::<S, 3>(lights, 0, count, "lights", "the light stride", "light", 1)?;
+    let list = rows::<S, 3>(lights, 0, count, "lights", "the light stride", "light", false)?;
     if !point {
         if let Some(i) = list.iter().position(|l| l.iter().all(|x| x.to_f64() == 0.0)) {
             return Err(Error::new(

@@ -60,11 +60,11 @@ impl<S: Coord> Mesh<'_, S> {
     /// # Safety
     /// The pointers as the header's contract for the mesh arguments says.
     unsafe fn new(m: &MeshArgs<S>, threads: Option<usize>) -> Result<Self, Error> {
-        let threads = scan::scan_threads(threads);
-        let indices = input::triangles(m.indices, m.triangle_count, m.vertex_count, threads)?;
+        let parallel = scan::parallel_scans(threads);
+        let indices = input::triangles(m.indices, m.triangle_count, m.vertex_count, parallel)?;
         let positions =
-            input::rows(m.positions, m.position_stride, m.vertex_count, "positions", "position_stride", "vertex", threads)?;
-        let uvs = input::rows(m.uvs, m.uv_stride, m.vertex_count, "uvs", "uv_stride", "vertex", threads)?;
+            input::rows(m.positions, m.position_stride, m.vertex_count, "positions", "position_stride", "vertex", parallel)?;
+        let uvs = input::rows(m.uvs, m.uv_stride, m.vertex_count, "uvs", "uv_stride", "vertex", parallel)?;
         Ok(Mesh { positions, uvs, indices })
     }
     fn view(&self) -> MeshView<'_, S> {

@@ -33,16 +33,16 @@ impl Coord for f64 {
 const PARALLEL_FROM: usize = 1 << 16;
 
 /// Whether a scan may use threads: not when the call asked for one.
-pub fn scan_threads(threads: Option<usize>) -> usize {
-    threads.unwrap_or_else(rayon::current_num_threads)
+pub fn parallel_scans(threads: Option<usize>) -> bool {
+    threads != Some(1)
 }
 
 /// `find(part)` over consecutive parts of `items` (in parallel on the
-/// global rayon pool, the core's, when large and `threads > 1`); the first
+/// global rayon pool, the core's, when large and `parallel`); the first
 /// part's answer, offset to an index into `items`.
-fn first_in_parts<T: Sync>(items: &[T], threads: usize, find: impl Fn(&[T]) -> Option<usize> + Sync) -> Option<usize> {
+fn first_in_parts<T: Sync>(items: &[T], parallel: bool, find: impl Fn(&[T]) -> Option<usize> + Sync) -> Option<usize> {
     use rayon::prelude::*;
-    if threads <= 1 || items.len() < PARALLEL_FROM {
+    if !parallel || items.len() < PARALLEL_FROM {
         return find(items);
     }
     let part = PARALLEL_FROM / 4;
@@ -110,9 +110,9 @@ fn has_avx2() -> bool {
 }
 
 /// The first row holding an infinite or NaN coordinate.
-pub fn first_non_finite<S: Coord, const N: usize>(rows: &[[S; N]], threads: usize) -> Option<usize> {
+pub fn first_non_finite<S: Coord, const N: usize>(rows: &[[S; N]], parallel: bool) -> Option<usize> {
     let avx2 = has_avx2();
-    first_in_parts(rows, threads, |rows| {
+    first_in_parts(rows, parallel, |rows| {
         const BLOCK: usize = 1024;
         rows.chunks(BLOCK).enumerate().find_map(|(b, block)| {
             let bad = count_non_finite_fast(block.as_flattened(), avx2);
@@ -128,13 +128,13 @@ pub fn first_non_finite<S: Coord, const N: usize>(rows: &[[S; N]], threads: usiz
 }
 
 /// The first triangle with an index `>= vertex_count`, and its corner.
-pub fn first_out_of_range(ix: &[[u32; 3]], vertex_count: usize, threads: usize) -> Option<(usize, usize)> {
+pub fn first_out_of_range(ix: &[[u32; 3]], vertex_count: usize, parallel: bool) -> Option<(usize, usize)> {
     if vertex_count > u32::MAX as usize {
         return None; // every u32 index is in range
     }
     let v = vertex_count as u32;
     let avx2 = has_avx2();
-    let t = first_in_parts(ix, threads, |ix| {
+    let t = first_in_parts(ix, parallel, |ix| {
         const BLOCK: usize = 1024;
         ix.chunks(BLOCK).enumerate().find_map(|(b, block)| {
             let bad = count_at_least_fast(block.as_flattened(), v, avx2);
@@ -178,10 +178,10 @@ mod tests {
         let n = 3 * PARALLEL_FROM + 5;
         let mut rows = vec![[1.0f32, 2.0, 3.0]; n];
         let mut ix = vec![[0u32, 1, 2]; n];
-        assert_eq!(first_non_finite(&rows, 4), None);
-        assert_eq!(first_out_of_range(&ix, 3, 4), None);
+        assert_eq!(first_non_finite(&rows, true), None);
+        assert_eq!(first_out_of_range(&ix, 3, true), None);
         for bad in [0, 1023, 1024, PARALLEL_FROM + 7, n - 1] {
-            for threads in [1, 2, 3, 7] {
+            for threads in [false, true] {
                 rows[bad][2] = f32::NAN;
                 rows[n - 1 - bad / 2][0] = f32::INFINITY; // a later one loses
                 assert_eq!(first_non_finite(&rows, threads), Some(bad.min(n - 1 - bad / 2)), "{bad} {threads}");
@@ -192,7 +192,7 @@ mod tests {
                 ix[bad][1] = 1;
             }
         }
-        assert_eq!(first_out_of_range(&[[u32::MAX, 0, 0]], 1 << 33, 1), None);
+        assert_eq!(first_out_of_range(&[[u32::MAX, 0, 0]], 1 << 33, false), None);
     }
 }
 
@@ -204,7 +204,7 @@ mod speed {
         let v: usize = std::env::var("SCAN_V").map_or(2_000_000, |s| s.parse().unwrap());
         let p = vec![[0.5f32, 1.0, 2.0]; v];
         let ix: Vec<[u32; 3]> = (0..2 * v as u32).map(|i| [i / 2, i / 2 + 1, i / 2 + 2]).collect();
-        for threads in [1, 2] {
+        for threads in [false, true] {
             let s = std::time::Instant::now();
             for _ in 0..10 {
                 assert!(super::first_non_finite(&p, threads).is_none());
@@ -215,7 +215,7 @@ mod speed {
                 assert!(super::first_out_of_range(&ix, v + 3, threads).is_none());
             }
             let b = s.elapsed().as_secs_f64() * 100.0;
-            eprintln!("threads {threads}: positions {a:.2} ms, indices {b:.2} ms");
+            eprintln!("parallel {threads}: positions {a:.2} ms, indices {b:.2} ms");
         }
     }
 }
