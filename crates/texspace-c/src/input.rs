@@ -181,10 +181,11 @@ pub unsafe fn rows<'a, S: Coord, const N: usize>(
             format!("{what}: vertex_count {count} with a stride of {stride} bytes exceeds the address space"),
         ));
     }
-    let rows: Rows<S, N> = if stride == elem && ptr.is_aligned() {
+    let (rows, bad): (Rows<S, N>, Option<usize>) = if stride == elem && ptr.is_aligned() {
         // SAFETY: packed, aligned and valid for `count · elem` bytes (the
         // caller's contract); `[S; N]` has the layout of N consecutive S.
-        Cow::Borrowed(core::slice::from_raw_parts(ptr.cast::<[S; N]>(), count))
+        let rows = core::slice::from_raw_parts(ptr.cast::<[S; N]>(), count);
+        (Cow::Borrowed(rows), first_non_finite(rows, parallel))
     } else {
         let mut v: Vec<[S; N]> = Vec::new();
         v.try_reserve_exact(count).map_err(|_| {
@@ -193,13 +194,14 @@ pub unsafe fn rows<'a, S: Coord, const N: usize>(
                 format!("{what}: could not allocate {count} rows to gather the strided input"),
             )
         })?;
-        let base = ptr.cast::<u8>();
-        // SAFETY: row i starts at byte i·stride < extent; it may be at any
-        // alignment inside an interleaved buffer, hence read_unaligned.
-        v.extend((0..count).map(|i| core::ptr::read_unaligned(base.add(i * stride).cast::<[S; N]>())));
-        Cow::Owned(v)
+        // SAFETY: row i starts at byte i·stride < extent, at any alignment
+        // inside an interleaved buffer (hence read_unaligned).
+        let bad = gather(ptr.cast::<u8>(), stride, &mut v.spare_capacity_mut()[..count], parallel);
+        // SAFETY: `gather` wrote every one of the `count` rows.
+        v.set_len(count);
+        (Cow::Owned(v), bad)
     };
-    if let Some(i) = first_non_finite(&rows, parallel) {
+    if let Some(i) = bad {
         return Err(Error::new(
             TEXSPACE_ERROR_NON_FINITE,
             format!(
@@ -209,6 +211,38 @@ pub unsafe fn rows<'a, S: Coord, const N: usize>(
         ));
     }
     Ok(rows)
+}
+
+/// Copies rows `stride` bytes apart from `base` into `dst` (every entry is
+/// written) in blocks, each checked finite while it is in cache, on the
+/// core's thread pool when large; the first row with a non-finite entry.
+///
+/// # Safety
+/// `base` is valid for reads of `(dst.len() − 1)·stride + N·sizeof(S)` bytes.
+unsafe fn gather<S: Coord, const N: usize>(
+    base: *const u8,
+    stride: usize,
+    dst: &mut [core::mem::MaybeUninit<[S; N]>],
+    parallel: bool,
+) -> Option<usize> {
+    use rayon::prelude::*;
+    const BLOCK: usize = 4096;
+    let base = base as usize; // a plain number, to cross threads
+    let block = |(k, dst): (usize, &mut [core::mem::MaybeUninit<[S; N]>])| {
+        let first = k * BLOCK;
+        for (j, d) in dst.iter_mut().enumerate() {
+            // SAFETY: row first + j < dst.len() lies inside the caller's buffer.
+            d.write(unsafe { core::ptr::read_unaligned((base as *const u8).add((first + j) * stride).cast()) });
+        }
+        // SAFETY: every entry of `dst` was written just above.
+        let rows = unsafe { core::slice::from_raw_parts(dst.as_ptr().cast::<[S; N]>(), dst.len()) };
+        first_non_finite(rows, false).map(|i| first + i)
+    };
+    if parallel && dst.len() >= 4 * BLOCK {
+        dst.par_chunks_mut(BLOCK).enumerate().filter_map(block).min()
+    } else {
+        dst.chunks_mut(BLOCK).enumerate().filter_map(block).min()
+    }
 }
 
 /// The triangles: `triangle_count` index triples checked against
