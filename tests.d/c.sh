@@ -126,10 +126,12 @@ else
 fi
 
 echo "-- valgrind memcheck"
-if have valgrind; then
+test_c=$work/pkg-config/test_c
+[ -x "$test_c" ] || test_c=$work/cmake/test_c
+if have valgrind && [ -x "$test_c" ]; then
   valgrind -q --error-exitcode=99 --leak-check=full --show-leak-kinds=definite,indirect \
     --errors-for-leak-kinds=definite,indirect \
-    "$work/pkg-config/test_c" "$work/vectors-small.bin" 2>"$work/valgrind.log" | tail -1 ||
+    "$test_c" "$work/vectors-small.bin" 2>"$work/valgrind.log" | tail -1 ||
     { cat "$work/valgrind.log"; echo "FAIL: valgrind memcheck"; exit 1; }
   # Only the warning about the deliberately huge allocation may appear.
   if grep -v -e "Warning: set address range perms" -e "silly arg" -e "^==[0-9]*== *$" "$work/valgrind.log" | grep -q .; then
@@ -139,6 +141,6 @@ if have valgrind; then
   fi
   echo "valgrind: clean"
 else
-  echo "skipped: valgrind is not installed (needs root for apt-get install valgrind)"
+  echo "skipped: valgrind is not installed (needs root for apt-get install valgrind), or no C test was built"
 fi
 echo "C interface: all passed"
