@@ -62,6 +62,11 @@
 #define TEXSPACE_STATUS_NON_FINITE 4           /* never returned here: non-finite input is an error */
 #define TEXSPACE_STATUS_OUT_OF_RANGE 8         /* inputs finite, but the result overflowed or underflowed */
 
+/* Per-vertex status bits written by texspace_vertex_frames_*; 0: every incident triangle was OK. */
+#define TEXSPACE_VERTEX_BORROWED 1 /* some incident triangles were degenerate; the frame comes from the others */
+#define TEXSPACE_VERTEX_FALLBACK 2 /* every incident triangle was degenerate: the mean of their fallbacks, b/a = 1 */
+#define TEXSPACE_VERTEX_SPLIT 4    /* the input vertex had triangles of both signs of delta; this is one of its copies */
+
 /* The largest options->threads. */
 #define TEXSPACE_MAX_THREADS 1024
 
@@ -204,6 +209,36 @@ int texspace_affine_f32(float* matrices, uint8_t* status, int inverse_transpose,
  */
 int texspace_affine_f64(double* matrices, uint8_t* status, int inverse_transpose,
     const uint32_t* indices, size_t triangle_count,
+    const double* positions, size_t position_stride, const double* uvs, size_t uv_stride,
+    size_t vertex_count, const texspace_options* options);
+
+/**
+ * Per-vertex frames: for each vertex the angle-weighted mean of the rows of M over its triangles
+ * (dp/ds, dp/dt, b/a; the normal as the normalised weighted sum), the matrix [dp/ds; dp/dt; (b/a) n^].
+ * Triangles of both signs of delta are never averaged together: a vertex used by both is split in
+ * two, so the output is re-indexed (new vertices in input order, the copies of one input vertex
+ * adjacent, the delta > 0 side first; vertices no triangle uses are dropped). Degenerate triangles
+ * contribute nothing where a vertex has other triangles. options->mode must be
+ * TEXSPACE_MODE_DIRECTION. Returns TEXSPACE_OK or a negative TEXSPACE_ERROR_* code (nothing written then).
+ *
+ * frames: room for 9 * 2 * vertex_count floats; the first 9 * *out_vertex_count are written
+ * vertex_status: room for 2 * vertex_count TEXSPACE_VERTEX_* bit sets; may be NULL
+ * remap: room for 2 * vertex_count: the input vertex each output vertex copies; may be NULL
+ * vertex_indices: 3 * triangle_count indices over the output vertices, triangles in input order; may be NULL
+ * out_vertex_count: receives the number of output vertices (<= 2 * vertex_count); not NULL
+ * indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count, options:
+ *   as texspace_frames_f32
+ */
+int texspace_vertex_frames_f32(float* frames, uint8_t* vertex_status, uint32_t* remap, uint32_t* vertex_indices,
+    size_t* out_vertex_count, const uint32_t* indices, size_t triangle_count,
+    const float* positions, size_t position_stride, const float* uvs, size_t uv_stride,
+    size_t vertex_count, const texspace_options* options);
+
+/**
+ * texspace_vertex_frames_f32 in double precision (strides as texspace_frames_f64).
+ */
+int texspace_vertex_frames_f64(double* frames, uint8_t* vertex_status, uint32_t* remap, uint32_t* vertex_indices,
+    size_t* out_vertex_count, const uint32_t* indices, size_t triangle_count,
     const double* positions, size_t position_stride, const double* uvs, size_t uv_stride,
     size_t vertex_count, const texspace_options* options);
 

@@ -373,15 +373,23 @@ impl<'a, T: Copy + Default> Output<'a, T> {
 
     /// Copies a scratch buffer to the caller's memory (after success only).
     pub fn finish(self) {
+        let len = self.len;
+        self.finish_first(len);
+    }
+
+    /// Copies the first `n` elements of a scratch buffer to the caller's
+    /// memory (after success only); the rest of the caller's memory is left
+    /// as it was.
+    pub fn finish_first(self, n: usize) {
         if let Some(v) = self.scratch {
             if !self.dst.is_null() {
-                // SAFETY: `dst` is valid for `len · size_of::<T>()` bytes;
-                // a byte copy needs no alignment.
+                // SAFETY: `dst` is valid for `len · size_of::<T>()` bytes and
+                // n ≤ len; a byte copy needs no alignment.
                 unsafe {
                     core::ptr::copy_nonoverlapping(
                         v.as_ptr().cast::<u8>(),
                         self.dst.cast::<u8>(),
-                        self.len * size_of::<T>(),
+                        n.min(self.len) * size_of::<T>(),
                     )
                 };
             }

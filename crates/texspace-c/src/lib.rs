@@ -25,7 +25,7 @@ use error::*;
 pub use input::texspace_options;
 use input::Output;
 use scan::Coord;
-use texspace_core::{batch, BatchError, BatchOptions, Lights, MeshView, Status, Summary};
+use texspace_core::{batch, vertex, BatchError, BatchOptions, Lights, MeshView, Mode, Status, Summary, VertexStatus};
 
 fn core_error(e: BatchError) -> Error {
     let code = match e {
@@ -131,6 +131,89 @@ unsafe fn affine<S: Coord>(
         batch::point_matrices(mesh, &opts, inverse_transpose != 0, o, st)
     })
 }
+
+unsafe fn vertex_frames<S: Coord>(
+    out: *mut S,
+    vertex_status: *mut u8,
+    remap: *mut u32,
+    vertex_indices: *mut u32,
+    vertex_count_out: *mut usize,
+    m: MeshArgs<S>,
+    options: *const texspace_options,
+) -> Result<(), Error> {
+    let opts = input::options(options)?;
+    if opts.frame.mode != Mode::Direction {
+        return Err(Error::new(
+            TEXSPACE_ERROR_BAD_OPTION,
+            "options->mode is TEXSPACE_MODE_VECTOR: per-vertex frames average the rows of M (TEXSPACE_MODE_DIRECTION); \
+             the rows of B are gradients, kept per triangle",
+        ));
+    }
+    if vertex_count_out.is_null() {
+        return Err(Error::new(TEXSPACE_ERROR_NULL, "out_vertex_count is NULL"));
+    }
+    // Each input vertex becomes at most two (one per sign of Δ).
+    let cap = m.vertex_count.checked_mul(2).ok_or_else(|| {
+        Error::new(TEXSPACE_ERROR_BAD_ARGUMENT, format!("vertex_count {} overflows", m.vertex_count))
+    })?;
+    let t = m.triangle_count;
+    let mut f = Output::<[[S; 3]; 3]>::new(out.cast(), cap, "frames", false)?;
+    let mut st = Output::<VertexStatus>::new(vertex_status.cast(), cap, "vertex_status", true)?;
+    let mut rm = Output::<u32>::new(remap, cap, "remap", true)?;
+    let mut ix = Output::<[u32; 3]>::new(vertex_indices.cast(), t, "vertex_indices", true)?;
+    let mesh = Mesh::new(&m, opts.threads)?;
+    let (v, _) = vertex::vertex_frames(&mesh.view(), None, &opts).map_err(core_error)?;
+    let n = v.len();
+    if n > cap || v.indices.len() != t {
+        return Err(Error::new(TEXSPACE_ERROR_INTERNAL, format!("{n} output vertices for {} input vertices", m.vertex_count)));
+    }
+    for (i, o) in f.slice()[..n].iter_mut().enumerate() {
+        *o = v.matrix(i);
+    }
+    st.slice()[..n].copy_from_slice(&v.status);
+    rm.slice()[..n].copy_from_slice(&v.remap);
+    ix.slice().copy_from_slice(&v.indices);
+    f.finish_first(n);
+    st.finish_first(n);
+    rm.finish_first(n);
+    ix.finish();
+    *vertex_count_out = n;
+    Ok(())
+}
+
+/// Per-vertex frames of one precision (see `texspace.h`).
+macro_rules! exported_vertex {
+    ($s:ty, $name:ident) => {
+        /// Per-vertex frames (see `texspace.h`).
+        ///
+        /// # Safety
+        /// The pointer arguments as `texspace.h` documents them.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $name(
+            frames_out: *mut $s,
+            vertex_status: *mut u8,
+            remap: *mut u32,
+            vertex_indices: *mut u32,
+            out_vertex_count: *mut usize,
+            indices: *const u32,
+            triangle_count: usize,
+            positions: *const $s,
+            position_stride: usize,
+            uvs: *const $s,
+            uv_stride: usize,
+            vertex_count: usize,
+            options: *const texspace_options,
+        ) -> c_int {
+            let m = MeshArgs { indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count };
+            guard(stringify!($name), || {
+                vertex_frames(frames_out, vertex_status, remap, vertex_indices, out_vertex_count, m, options)
+            })
+        }
+    };
+}
+
+exported_vertex!(f32, texspace_vertex_frames_f32);
+exported_vertex!(f64, texspace_vertex_frames_f64);
 
 /// Fills `options` with the defaults (see `texspace.h`). NULL: nothing.
 ///

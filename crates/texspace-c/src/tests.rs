@@ -80,6 +80,9 @@ fn constants() -> Vec<(&'static str, i64)> {
         ("TEXSPACE_STATUS_NON_FINITE", Status::NON_FINITE.0 as i64),
         ("TEXSPACE_STATUS_OUT_OF_RANGE", Status::OUT_OF_RANGE.0 as i64),
         ("TEXSPACE_MAX_THREADS", MAX_THREADS as i64),
+        ("TEXSPACE_VERTEX_BORROWED", texspace_core::VertexStatus::BORROWED.0 as i64),
+        ("TEXSPACE_VERTEX_FALLBACK", texspace_core::VertexStatus::FALLBACK.0 as i64),
+        ("TEXSPACE_VERTEX_SPLIT", texspace_core::VertexStatus::SPLIT.0 as i64),
         ("TEXSPACE_RULE_ESTIMATE", RULE_ESTIMATE as i64),
         ("TEXSPACE_RULE_ISOTROPIC", RULE_ISOTROPIC as i64),
         ("TEXSPACE_RULE_LOWER", RULE_LOWER as i64),
@@ -158,12 +161,15 @@ fn the_header_declares_exactly_the_exported_functions() {
     // Functions written out, and those the `exported!` macro makes (its
     // invocations list the names after the scalar type).
     let mut exported = names(&source, "extern \"C\" fn ", '(');
-    for inv in source.match_indices("\nexported!(").map(|(i, _)| &source[i..]) {
+    for inv in source.match_indices("\nexported").filter(|(i, _)| source[*i..].contains('(')).map(|(i, _)| &source[i..]) {
+        if !inv[1..].starts_with("exported!(") && !inv[1..].starts_with("exported_vertex!(") {
+            continue;
+        }
         let args = &inv[inv.find('(').unwrap() + 1..inv.find(')').unwrap()];
         exported.extend(args.split(',').skip(1).map(|a| a.trim().to_string()));
     }
     exported.sort();
-    assert_eq!(exported.len(), 10, "{exported:?}");
+    assert_eq!(exported.len(), 12, "{exported:?}");
     assert_eq!(declared, exported);
 }
 
@@ -221,4 +227,68 @@ fn an_error_writes_nothing_and_names_the_vertex() {
     assert_eq!(r, TEXSPACE_ERROR_NON_FINITE);
     assert_eq!((m, st), ([7.0; 9], [9]));
     assert_eq!(last_error(), "texspace_frames_f32: positions: vertex 2 is [0.0, NaN, 0.0]: every coordinate must be finite");
+}
+
+#[test]
+fn vertex_frames_through_the_abi_are_the_cores_from_an_interleaved_buffer() {
+    use texspace_core::{vertex, BatchOptions, MeshView};
+    // A random indexed mesh with mirrored triangles (split vertices) and
+    // repeated corners (degenerate triangles), as f32 xyz_st interleaved.
+    let mut x = 0x2545_f491_4f6c_dd1du64;
+    let mut next = move || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let v = 300;
+    let p: Vec<[f32; 3]> = (0..v).map(|_| [next() as f32, next() as f32, next() as f32]).collect();
+    let c: Vec<[f32; 2]> = (0..v).map(|_| [next() as f32, next() as f32]).collect();
+    let ix: Vec<[u32; 3]> = (0..700)
+        .map(|t| {
+            let a = (next() * v as f64) as u32;
+            if t % 50 == 0 { [a, a, (a + 1) % v as u32] } else { [a, (next() * v as f64) as u32, (next() * v as f64) as u32] }
+        })
+        .collect();
+    let buf: Vec<f32> = (0..v).flat_map(|i| [p[i][0], p[i][1], p[i][2], c[i][0], c[i][1]]).collect();
+    for rule in [RULE_ESTIMATE, RULE_GEOMETRIC] {
+        let o = texspace_options { rule, ..Default::default() };
+        let opts = unsafe { input::options(&o) }.unwrap();
+        let mesh = MeshView { positions: &p, uvs: &c, indices: Some(&ix) };
+        let (want, _) = vertex::vertex_frames(&mesh, None, &BatchOptions { ..opts }).unwrap();
+        assert!(want.status.iter().any(|s| s.contains(texspace_core::VertexStatus::SPLIT)));
+        let (mut m, mut st, mut rm, mut vi, mut n) = (vec![7f32; 18 * v], vec![9u8; 2 * v], vec![0u32; 2 * v], vec![0u32; 3 * ix.len()], 0usize);
+        let r = unsafe {
+            texspace_vertex_frames_f32(
+                m.as_mut_ptr(), st.as_mut_ptr(), rm.as_mut_ptr(), vi.as_mut_ptr(), &mut n, ix.as_ptr().cast(), ix.len(),
+                buf.as_ptr(), 20, buf.as_ptr().add(3), 20, v, &o,
+            )
+        };
+        assert_eq!(r, 0, "{}", last_error());
+        assert_eq!(n, want.len());
+        for i in 0..n {
+            assert_eq!(m[9 * i..9 * i + 9], *want.matrix(i).as_flattened(), "vertex {i}");
+        }
+        assert!(m[9 * n..].iter().all(|&x| x == 7.0), "wrote past out_vertex_count");
+        assert_eq!(st[..n], want.status.iter().map(|s| s.0).collect::<Vec<_>>());
+        assert_eq!(rm[..n], want.remap[..]);
+        assert_eq!(vi, want.indices.as_flattened());
+    }
+    // Mode vector is refused, naming the option; nothing is written.
+    let mut o = texspace_options { mode: MODE_VECTOR, ..Default::default() };
+    let (mut m, mut n) = (vec![7f32; 18 * v], 5usize);
+    let r = unsafe {
+        texspace_vertex_frames_f32(m.as_mut_ptr(), core::ptr::null_mut(), core::ptr::null_mut(), core::ptr::null_mut(), &mut n,
+            ix.as_ptr().cast(), ix.len(), buf.as_ptr(), 20, buf.as_ptr().add(3), 20, v, &o)
+    };
+    assert_eq!((r, n), (TEXSPACE_ERROR_BAD_OPTION, 5));
+    assert!(last_error().contains("options->mode"), "{}", last_error());
+    assert!(m.iter().all(|&x| x == 7.0));
+    o.mode = MODE_DIRECTION;
+    let r = unsafe {
+        texspace_vertex_frames_f32(m.as_mut_ptr(), core::ptr::null_mut(), core::ptr::null_mut(), core::ptr::null_mut(),
+            core::ptr::null_mut(), ix.as_ptr().cast(), ix.len(), buf.as_ptr(), 20, buf.as_ptr().add(3), 20, v, &o)
+    };
+    assert_eq!(r, TEXSPACE_ERROR_NULL);
+    assert!(m.iter().all(|&x| x == 7.0));
 }

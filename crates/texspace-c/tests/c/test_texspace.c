@@ -386,7 +386,30 @@ static void test_worked_example(void)
 		for (i = 0; i < 3; i++)
 			CHECK(near(dp[i], e[i] / en, 8 * FLT_EPSILON), "point light [%d] = %.9g, want %.9g", i, dp[i], e[i] / en);
 	}
-	printf("SPEC section 9: every rule, both modes, lights and affine forms as derived by hand\n");
+	{
+		/* Per-vertex frames of the one triangle: three vertices, each with the triangle's M
+		 * (its only triangle; angle weights do not matter), remap the identity. */
+		float vf[9 * 6];
+		double vd[9 * 6];
+		uint8_t vs[6] = {9, 9, 9, 9, 9, 9};
+		uint32_t remap[6], vix[3];
+		size_t n = 0, nd = 0;
+		texspace_options o;
+		texspace_options_default(&o);
+		o.rule = TEXSPACE_RULE_UPPER;
+		CHECK(texspace_vertex_frames_f32(vf, vs, remap, vix, &n, NULL, 1, P9, 0, C9, 0, 3, &o) == 0, "%s", texspace_last_error());
+		CHECK(texspace_vertex_frames_f64(vd, NULL, NULL, NULL, &nd, NULL, 1, P9d, 0, C9d, 0, 3, &o) == 0, "%s", texspace_last_error());
+		CHECK(n == 3 && nd == 3 && vs[0] == 0 && vs[2] == 0 && vs[3] == 9, "vertex count %zu, status %u", n, vs[0]);
+		for (i = 0; i < 3; i++)
+		{
+			CHECK(remap[i] == (uint32_t)i && vix[i] == (uint32_t)i, "remap / indices of vertex %d", i);
+			CHECK(near(vf[9 * i], 2, 4 * FLT_EPSILON) && near(vf[9 * i + 4], 1, 4 * FLT_EPSILON) && near(vf[9 * i + 8], 2, 4 * FLT_EPSILON) &&
+			          vf[9 * i + 1] == 0 && vf[9 * i + 3] == 0,
+			    "vertex %d frame", i);
+			CHECK(near(vd[9 * i], 2, 4 * DBL_EPSILON) && near(vd[9 * i + 8], 2, 4 * DBL_EPSILON), "vertex %d frame (f64)", i);
+		}
+	}
+	printf("SPEC section 9: every rule, both modes, lights, affine forms and vertex frames as derived by hand\n");
 }
 
 /* ---- errors ------------------------------------------------------------------ */
@@ -466,6 +489,8 @@ static void test_errors(void)
 	EXPECT_ERROR(TEXSPACE_ERROR_NULL, "lights is NULL", texspace_lights_f32(out_f, out_s, NULL, 2, 0, NULL, 1, P9, 0, C9, 0, 3, NULL));
 	EXPECT_ERROR(TEXSPACE_ERROR_NULL, "directions is NULL", texspace_lights_f64(NULL, out_s, P9d + 3, 1, 0, NULL, 1, P9d, 0, C9d, 0, 3, NULL));
 	EXPECT_ERROR(TEXSPACE_ERROR_NULL, "matrices is NULL", texspace_affine_f32(NULL, out_s, 0, NULL, 1, P9, 0, C9, 0, 3, NULL));
+	EXPECT_ERROR(TEXSPACE_ERROR_NULL, "out_vertex_count is NULL",
+	    texspace_vertex_frames_f32(out_f, out_s, NULL, NULL, NULL, NULL, 1, P9, 0, C9, 0, 3, NULL));
 
 	/* an index out of range: triangle 1, corner 1 */
 	EXPECT_ERROR(TEXSPACE_ERROR_INDEX_OUT_OF_RANGE, "triangle 1, corner 1 refers to vertex 3, but vertex_count is 3",
@@ -500,6 +525,13 @@ static void test_errors(void)
 	texspace_options_default(&o);
 	o.mode = (texspace_mode)2;
 	EXPECT_ERROR(TEXSPACE_ERROR_BAD_OPTION, "options->mode is 2", texspace_frames_f64(out_d, out_s, NULL, 1, P9d, 0, C9d, 0, 3, &o));
+	o.mode = TEXSPACE_MODE_VECTOR;
+	{
+		size_t n = 77;
+		EXPECT_ERROR(TEXSPACE_ERROR_BAD_OPTION, "options->mode is TEXSPACE_MODE_VECTOR",
+		    texspace_vertex_frames_f64(out_d, out_s, NULL, NULL, &n, NULL, 1, P9d, 0, C9d, 0, 3, &o));
+		CHECK(n == 77, "out_vertex_count written on error");
+	}
 	texspace_options_default(&o);
 	o.depth = 0;
 	EXPECT_ERROR(TEXSPACE_ERROR_BAD_OPTION, "options->depth is 0", texspace_lights_f32(out_f, out_s, L, 1, 0, NULL, 1, P9, 0, C9, 0, 3, &o));
