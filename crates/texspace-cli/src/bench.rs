@@ -470,6 +470,8 @@ fn bench_mesh(m: &BenchMesh, args: &BenchArgs, all: usize, runs: usize, report: 
 
 /// `texspace bench`.
 pub fn run(args: &BenchArgs) -> Result<()> {
+    let ins: Vec<&Path> = args.mesh.iter().map(|p| p.as_path()).collect();
+    let planned = args.out.as_deref().map(|o| crate::output::Outputs::plan(&[("--out", o)], &ins)).transpose()?;
     let all = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
     let runs = if args.tiny { 2 } else { args.runs.max(1) };
     let mut meshes = Vec::new();
@@ -515,9 +517,10 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     for m in &meshes {
         bench_mesh(m, args, all, runs, &mut report)?;
     }
-    print!("{report}");
-    if let Some(o) = &args.out {
-        std::fs::write(o, &report).with_context(|| format!("writing {}", o.display()))?;
+    out!("{report}");
+    if let Some(mut w) = planned {
+        w.bytes(args.out.as_deref().unwrap_or(Path::new("")), report.as_bytes())?;
+        w.commit()?;
     }
     Ok(())
 }

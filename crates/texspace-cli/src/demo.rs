@@ -1,7 +1,7 @@
 //! `texspace demo`: the whole pipeline on a built-in mesh, no files needed.
 
 use crate::frames::describe;
-use crate::npy::Outputs;
+use crate::output::Outputs;
 use crate::procedural::{curved_tile, light_dome, relief, relief_photo, uv_sphere};
 use anyhow::Result;
 use clap::Args;
@@ -42,33 +42,38 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 
 /// Run the demo.
 pub fn run(args: &DemoArgs) -> Result<()> {
+    // Every output checked (and its folder made) before any work; all four
+    // land together at the end.
+    std::fs::create_dir_all(&args.out_dir).map_err(|e| anyhow::anyhow!("--out-dir {}: cannot create the folder: {e}", args.out_dir.display()))?;
+    let names = ["frames.npy", "status.npy", "demo-contact-sheet.png", "demo-normal-map.png"].map(|n| args.out_dir.join(n));
+    let mut out = Outputs::plan(&names.iter().map(|p| ("--out-dir", p.as_path())).collect::<Vec<_>>(), &[])?;
     let mesh = uv_sphere(args.lon.max(3), args.lat.max(2));
     let view = MeshView { positions: &mesh.positions, uvs: &mesh.uvs, indices: Some(&mesh.indices) };
     let t = mesh.indices.len();
-    println!("texspace demo: a UV sphere, {} vertices, {t} triangles", mesh.positions.len());
-    println!("  layout: s mirrored on the western half; anisotropy grows toward the poles; the pole quads collapse to degenerate triangles\n");
+    outln!("texspace demo: a UV sphere, {} vertices, {t} triangles", mesh.positions.len());
+    outln!("  layout: s mirrored on the western half; anisotropy grows toward the poles; the pole quads collapse to degenerate triangles\n");
 
     let start = Instant::now();
     let mut frames = vec![[[0f32; 3]; 3]; t];
     let mut status = vec![Status::OK; t];
     let summary = batch::frames(&view, &BatchOptions::default(), &mut frames, &mut status)?;
     let took = start.elapsed();
-    println!("frames (f32, estimate rule, all threads): {:.2} ms, {:.1} ns/triangle", took.as_secs_f64() * 1e3, took.as_secs_f64() * 1e9 / t as f64);
-    println!("  {}\n", describe(&summary));
+    outln!("frames (f32, estimate rule, all threads): {:.2} ms, {:.1} ns/triangle", took.as_secs_f64() * 1e3, took.as_secs_f64() * 1e9 / t as f64);
+    outln!("  {}\n", describe(&summary));
 
     let analysis = batch::analyze_all(&view, ISOTROPY_TOLERANCE, None)?;
     let ok: Vec<_> = analysis.iter().filter(|a| a.status.is_ok()).collect();
     let iso = ok.iter().filter(|a| a.isotropic).count();
-    println!("{:<22}{:>12}", "triangles", t);
-    println!("{:<22}{:>12}", "degenerate", summary.degenerate());
-    println!("{:<22}{:>12}", "mirrored", summary.mirrored);
-    println!("{:<22}{:>11.3}%", "isotropic", 100.0 * iso as f64 / ok.len().max(1) as f64);
+    outln!("{:<22}{:>12}", "triangles", t);
+    outln!("{:<22}{:>12}", "degenerate", summary.degenerate());
+    outln!("{:<22}{:>12}", "mirrored", summary.mirrored);
+    outln!("{:<22}{:>11.3}%", "isotropic", 100.0 * iso as f64 / ok.len().max(1) as f64);
     let mut an: Vec<f64> = ok.iter().map(|a| a.anisotropy as f64).collect();
     an.sort_by(f64::total_cmp);
-    println!("\n{:<14}{:>10}{:>10}{:>10}{:>10}{:>10}", "", "p1", "p10", "p50", "p90", "p99");
+    outln!("\n{:<14}{:>10}{:>10}{:>10}{:>10}{:>10}", "", "p1", "p10", "p50", "p90", "p99");
     let row = |name: &str, mut v: Vec<f64>| {
         v.sort_by(f64::total_cmp);
-        println!(
+        outln!(
             "{:<14}{:>10.4}{:>10.4}{:>10.4}{:>10.4}{:>10.4}",
             name,
             percentile(&v, 0.01),
@@ -79,20 +84,20 @@ pub fn run(args: &DemoArgs) -> Result<()> {
         );
     };
     row("anisotropy", an);
-    println!("b/a by rule:");
+    outln!("b/a by rule:");
     for rule in NormalScale::NAMED {
         row(&format!("  {}", rule.name()), ok.iter().map(|a| a.normal_scales.get(rule) as f64).collect());
     }
 
-    let fpath = args.out_dir.join("frames.npy");
-    let spath = args.out_dir.join("status.npy");
-    let mut out = Outputs::default();
+    let (fpath, spath) = (&names[0], &names[1]);
     let flat: Vec<f32> = frames.iter().flatten().flatten().copied().collect();
-    out.npy(&fpath, &[t as u64, 3, 3], &flat)?;
-    out.npy(&spath, &[t as u64], &status.iter().map(|s| s.0).collect::<Vec<u8>>())?;
+    out.npy(fpath, &[t as u64, 3, 3], &flat)?;
+    out.npy(spath, &[t as u64], &status.iter().map(|s| s.0).collect::<Vec<u8>>())?;
+    outln!("\n{} ((T, 3, 3) float32 row-major M) and {} ((T,) uint8 status)", fpath.display(), spath.display());
+    relight_demo(args, &mut out, &names[2], &names[3])?;
     out.commit()?;
-    println!("\nwrote {} ((T, 3, 3) float32 row-major M) and {} ((T,) uint8 status)", fpath.display(), spath.display());
-    relight_demo(args)
+    outln!("wrote the four files above into {}", args.out_dir.display());
+    Ok(())
 }
 
 /// Rows of the contact sheet: light azimuth (from +x, the tile's u axis,
@@ -102,7 +107,7 @@ const DEMO_LIGHTS: [(f32, f32); 4] = [(0.0, 20.0), (90.0, 20.0), (210.0, 35.0), 
 /// The light-dependent half of the demo: a procedural relightable texture,
 /// relit on a strongly anisotropic tile under each normal-scale rule and a
 /// naive orthonormal frame, written as a labelled contact sheet.
-fn relight_demo(args: &DemoArgs) -> Result<()> {
+fn relight_demo(args: &DemoArgs, out: &mut Outputs, path: &std::path::Path, path2: &std::path::Path) -> Result<()> {
     use texspace_render::{render, sheet, Camera, FrameSource, Light, Mesh, RenderOptions, Scene, Shader};
     let start = Instant::now();
     let n = args.texels.max(8);
@@ -117,7 +122,7 @@ fn relight_demo(args: &DemoArgs) -> Result<()> {
         .collect();
     let ptm = texspace_rti::fit_ptm(&lights, &photos, texspace_rti::PtmColor::Lrgb)?;
     let tex = texspace_rti::RelightableTexture::from_ptm(&ptm)?;
-    println!(
+    outln!(
         "\nrelightable texture: a {n}×{n} relief of bosses, pits and a ridge, photographed (Lambert + cast shadows) under {} dome lights and fitted to an LRGB PTM ({:.0} ms)",
         lights.len(),
         start.elapsed().as_secs_f64() * 1e3
@@ -130,7 +135,7 @@ fn relight_demo(args: &DemoArgs) -> Result<()> {
     let view = MeshView { positions: &mesh.positions, uvs: &scaled, indices: Some(&mesh.indices) };
     let an = batch::analyze_all(&view, ISOTROPY_TOLERANCE, None)?;
     let mean = |f: &dyn Fn(&texspace::TriangleAnalysis<f32>) -> f32| an.iter().map(|a| f(a) as f64).sum::<f64>() / an.len() as f64;
-    println!(
+    outln!(
         "mapped onto a bent tile ({} triangles), texture stretched {:.2}× more along u than along v (mean anisotropy)",
         mesh.indices.len(),
         mean(&|a| a.anisotropy)
@@ -175,17 +180,17 @@ fn relight_demo(args: &DemoArgs) -> Result<()> {
         }
     }
     let rows = DEMO_LIGHTS.len() as f64;
-    println!("\nrelit under {} lights (means over the tile's pixels and the lights):", DEMO_LIGHTS.len());
-    println!("{:<14}{:>9}{:>14}{:>12}{:>9}{:>15}", "frame", "b/a", "light elev.", "brightness", "dark", "|Δ| estimate");
+    outln!("\nrelit under {} lights (means over the tile's pixels and the lights):", DEMO_LIGHTS.len());
+    outln!("{:<14}{:>9}{:>14}{:>12}{:>9}{:>15}", "frame", "b/a", "light elev.", "brightness", "dark", "|Δ| estimate");
     for (k, (name, frames, rule)) in columns.iter().enumerate() {
         let ba = if *frames == FrameSource::Orthonormal { "rotation".to_string() } else { format!("{:.2}", n as f64 * mean(&|a| a.normal_scales.get(*rule))) };
         let s = stats[k].map(|x| x / rows);
-        println!("{:<14}{:>9}{:>13.1}°{:>12.1}{:>8.1}%{:>15.1}", name.to_lowercase(), ba, s[0], s[1], s[2], s[3]);
+        outln!("{:<14}{:>9}{:>13.1}°{:>12.1}{:>8.1}%{:>15.1}", name.to_lowercase(), ba, s[0], s[1], s[2], s[3]);
     }
-    println!("  (b/a: world units per unit of texture coordinate; light elev.: the texture-space light's angle above the surface;");
-    println!("   brightness 0-255; dark: pixels below 15% luminance, the bumps' shadows; |Δ|: mean difference from estimate)");
-    println!("  lower b/a lowers the texture-space light (longer, darker shadows), upper raises it; the orthonormal frame");
-    println!("  ignores the stretch, so the light's angle to the surface is the world one whatever the layout.");
+    outln!("  (b/a: world units per unit of texture coordinate; light elev.: the texture-space light's angle above the surface;");
+    outln!("   brightness 0-255; dark: pixels below 15% luminance, the bumps' shadows; |Δ|: mean difference from estimate)");
+    outln!("  lower b/a lowers the texture-space light (longer, darker shadows), upper raises it; the orthonormal frame");
+    outln!("  ignores the stretch, so the light's angle to the surface is the world one whatever the layout.");
 
     let sheet_img = sheet::contact_sheet(
         &cells,
@@ -194,10 +199,8 @@ fn relight_demo(args: &DemoArgs) -> Result<()> {
         &row_labels,
         "PTM RELIT ON A TILE STRETCHED ALONG U: NORMAL-SCALE RULES VS A NAIVE ORTHONORMAL FRAME",
     );
-    std::fs::create_dir_all(&args.out_dir)?;
-    let path = args.out_dir.join("demo-contact-sheet.png");
-    sheet::save_png(&sheet_img, &path).map_err(|e| anyhow::anyhow!("writing {e}"))?;
-    println!("\nwrote {} (rows: light directions; columns: lower / estimate / upper / orthonormal)", path.display());
+    out.write_path(path, |tmp| sheet::save_png(&sheet_img, tmp).map_err(|e| anyhow::anyhow!("writing {e}")))?;
+    outln!("\n{} (rows: light directions; columns: lower / estimate / upper / orthonormal)", path.display());
 
     // The same relief as an ordinary texture plus a tangent-space normal map,
     // lit through M, through B and through the orthonormal TBN frame.
@@ -227,13 +230,13 @@ fn relight_demo(args: &DemoArgs) -> Result<()> {
             cells.push(r.to_rgb8());
         }
     }
-    println!("\nnormal map lit through each frame: mean texture-space light elevation");
+    outln!("\nnormal map lit through each frame: mean texture-space light elevation");
     for (li, (az, el)) in DEMO_LIGHTS[..2].iter().enumerate() {
         let m = means[li];
-        println!("  light az {az:>3.0}° el {el:.0}°:  M {:>5.1}°   B {:>5.1}°   orthonormal {:>5.1}°", m[0], m[1], m[2]);
+        outln!("  light az {az:>3.0}° el {el:.0}°:  M {:>5.1}°   B {:>5.1}°   orthonormal {:>5.1}°", m[0], m[1], m[2]);
     }
-    println!("  along the stretched axis (az 0) M lowers the light and B raises it; across it, the reverse;");
-    println!("  the orthonormal frame keeps the world angle (on the tile's curve, also the bend)");
+    outln!("  along the stretched axis (az 0) M lowers the light and B raises it; across it, the reverse;");
+    outln!("  the orthonormal frame keeps the world angle (on the tile's curve, also the bend)");
     let nm_sheet = sheet::contact_sheet(
         &cells,
         3,
@@ -241,8 +244,7 @@ fn relight_demo(args: &DemoArgs) -> Result<()> {
         &DEMO_LIGHTS[..2].iter().map(|(a, e)| format!("AZ {a:.0} EL {e:.0}")).collect::<Vec<_>>(),
         "NORMAL MAP ON THE STRETCHED TILE, LIT THROUGH M, B AND A TBN FRAME",
     );
-    let path2 = args.out_dir.join("demo-normal-map.png");
-    sheet::save_png(&nm_sheet, &path2).map_err(|e| anyhow::anyhow!("writing {e}"))?;
-    println!("wrote {} in {:.2} s", path2.display(), start.elapsed().as_secs_f64());
+    out.write_path(path2, |tmp| sheet::save_png(&nm_sheet, tmp).map_err(|e| anyhow::anyhow!("writing {e}")))?;
+    outln!("{} in {:.2} s", path2.display(), start.elapsed().as_secs_f64());
     Ok(())
 }

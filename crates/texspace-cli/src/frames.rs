@@ -1,7 +1,8 @@
 //! `texspace frames`: per-triangle matrices (and light directions) from
 //! `.npy` arrays.
 
-use crate::npy::{self, FloatArray, Outputs};
+use crate::npy::{self, FloatArray};
+use crate::output::Outputs;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use std::path::PathBuf;
@@ -166,6 +167,7 @@ struct Inputs {
 fn run_typed<S: Real + npyz::AutoSerialize>(
     args: &FramesArgs,
     inp: &Inputs,
+    outputs: &mut Outputs,
     conv: impl Fn(&FloatArray) -> Vec<S>,
 ) -> Result<Summary> {
     let opts = args.frame.batch_options()?;
@@ -174,9 +176,8 @@ fn run_typed<S: Real + npyz::AutoSerialize>(
     let mesh = MeshView { positions: flat3(&pos), uvs: flat2(&uv), indices: inp.indices.as_deref() };
     let t = mesh.triangle_count().map_err(|e| anyhow::anyhow!("{}: {e}", inp.source.display()))?;
     if args.per == Some(Per::Vertex) {
-        return run_vertex(args, inp, &mesh, &conv);
+        return run_vertex(args, inp, &mesh, &conv, outputs);
     }
-    let mut outputs = Outputs::default();
     let mut summary = None;
     if args.out.is_some() || args.status.is_some() || args.lights.is_none() {
         let mut m = vec![[[S::from_f64(0.0); 3]; 3]; t];
@@ -203,7 +204,6 @@ fn run_typed<S: Real + npyz::AutoSerialize>(
         let flat: Vec<S> = out.iter().flatten().copied().collect();
         outputs.npy(op, &[t as u64, n as u64, 3], &flat)?;
     }
-    outputs.commit()?;
     Ok(summary.unwrap_or_default())
 }
 
@@ -212,12 +212,12 @@ fn run_vertex<S: Real + npyz::AutoSerialize>(
     inp: &Inputs,
     mesh: &MeshView<S>,
     conv: &impl Fn(&FloatArray) -> Vec<S>,
+    outputs: &mut Outputs,
 ) -> Result<Summary> {
     let opts = args.frame.batch_options()?;
     let (vf, summary) = vertex::vertex_frames(mesh, inp.position_ids.as_deref(), &opts)
         .map_err(|e| anyhow::anyhow!("{}: {e}", inp.source.display()))?;
     let v = vf.len() as u64;
-    let mut outputs = Outputs::default();
     if let Some(p) = &args.out {
         let flat: Vec<S> = (0..vf.len()).flat_map(|k| vf.matrix(k)).flatten().collect();
         outputs.npy(p, &[v, 3, 3], &flat)?;
@@ -245,7 +245,6 @@ fn run_vertex<S: Real + npyz::AutoSerialize>(
         let flat: Vec<S> = out.iter().flatten().copied().collect();
         outputs.npy(op, &[v, n as u64, 3], &flat)?;
     }
-    outputs.commit()?;
     eprintln!("{}", describe_vertices(mesh.positions.len(), &vf));
     Ok(summary)
 }
@@ -309,7 +308,7 @@ fn to_array(path: &std::path::Path, flat: Vec<f32>, cols: usize) -> FloatArray {
 }
 
 /// `texspace frames MESH --out F.glb|F.gltf`.
-fn run_gltf(args: &FramesArgs, path: &std::path::Path, out: &std::path::Path) -> Result<()> {
+fn run_gltf(args: &FramesArgs, path: &std::path::Path, out: &std::path::Path, mut outputs: Outputs) -> Result<()> {
     let opts = args.frame.batch_options()?;
     let mut loaded = mesh_frames::load(path, args.flip_v, args.world)?;
     if !loaded.v_down() {
@@ -319,7 +318,6 @@ fn run_gltf(args: &FramesArgs, path: &std::path::Path, out: &std::path::Path) ->
     }
     mesh_frames::check_writable(&loaded.mesh, out)?;
     let g = mesh_frames::gltf_output(&loaded.mesh, &opts).with_context(|| format!("{}", path.display()))?;
-    let mut outputs = Outputs::default();
     if let Some(p) = &args.status {
         outputs.npy(p, &[g.frames.len() as u64], &g.frames.status.iter().map(|s| s.0).collect::<Vec<u8>>())?;
     }
@@ -333,7 +331,7 @@ fn run_gltf(args: &FramesArgs, path: &std::path::Path, out: &std::path::Path) ->
     if let Some(p) = &args.signs {
         outputs.npy(p, &[g.frames.len() as u64], &g.frames.sign)?;
     }
-    mesh_frames::write_gltf(out, &g)?;
+    mesh_frames::write_gltf(out, &g, &mut outputs)?;
     outputs.commit()?;
     eprintln!("{}", describe(&g.summary));
     eprintln!("{}", describe_vertices(loaded.mesh.vertex_count(), &g.frames));
@@ -344,9 +342,10 @@ fn run_gltf(args: &FramesArgs, path: &std::path::Path, out: &std::path::Path) ->
 pub fn run(args: &FramesArgs) -> Result<()> {
     let per = check_outputs(args)?;
     let _ = per;
+    let outputs = plan_outputs(args)?;
     if let Some(mp) = &args.mesh {
         if let Some(out) = args.out.as_deref().filter(|o| mesh_frames::is_gltf_path(o).is_some()) {
-            return run_gltf(args, mp, out);
+            return run_gltf(args, mp, out, outputs);
         }
         let loaded = mesh_frames::load(mp, args.flip_v, args.world)?;
         let m = loaded.mesh;
@@ -362,7 +361,7 @@ pub fn run(args: &FramesArgs) -> Result<()> {
             position_ids: Some(m.position_ids),
             lights,
         };
-        return finish(args, inp);
+        return finish(args, inp, outputs);
     }
     let (Some(ppath), Some(uvpath)) = (&args.positions, &args.uvs) else {
         bail!("give a mesh file, or --positions and --uvs");
@@ -399,16 +398,35 @@ pub fn run(args: &FramesArgs) -> Result<()> {
         eprintln!("note: no --out, --status or --out-lights given; computing and reporting only");
     }
     let inp = Inputs { source: ppath.clone(), positions, uvs, indices, position_ids: None, lights };
-    finish(args, inp)
+    finish(args, inp, outputs)
 }
 
-fn finish(args: &FramesArgs, inp: Inputs) -> Result<()> {
+/// Every output checked against the others and the inputs before anything
+/// is read.
+fn plan_outputs(args: &FramesArgs) -> Result<Outputs> {
+    let outs: Vec<(&str, &std::path::Path)> = [
+        ("--out", &args.out),
+        ("--status", &args.status),
+        ("--remap", &args.remap),
+        ("--indices-out", &args.indices_out),
+        ("--signs", &args.signs),
+        ("--out-lights", &args.out_lights),
+    ]
+    .into_iter()
+    .filter_map(|(f, p)| p.as_deref().map(|p| (f, p)))
+    .collect();
+    let ins: Vec<&std::path::Path> = [&args.mesh, &args.positions, &args.uvs, &args.indices, &args.lights].into_iter().filter_map(|p| p.as_deref()).collect();
+    Outputs::plan(&outs, &ins)
+}
+
+fn finish(args: &FramesArgs, inp: Inputs, mut outputs: Outputs) -> Result<()> {
     let precision = args.precision.unwrap_or(if inp.positions.is_f64() { Precision::F64 } else { Precision::F32 });
     let summary = match precision {
-        Precision::F32 => run_typed::<f32>(args, &inp, FloatArray::to_f32),
-        Precision::F64 => run_typed::<f64>(args, &inp, FloatArray::to_f64),
+        Precision::F32 => run_typed::<f32>(args, &inp, &mut outputs, FloatArray::to_f32),
+        Precision::F64 => run_typed::<f64>(args, &inp, &mut outputs, FloatArray::to_f64),
     }
     .context("texspace frames")?;
+    outputs.commit()?;
     eprintln!("{}", describe(&summary));
     Ok(())
 }

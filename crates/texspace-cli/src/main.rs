@@ -1,5 +1,7 @@
 //! The `texspace` command.
 
+#[macro_use]
+mod output;
 mod bench;
 mod demo;
 mod frames;
@@ -39,6 +41,7 @@ enum Command {
 }
 
 fn main() -> std::process::ExitCode {
+    output::install_signal_cleanup();
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Frames(a) => frames::run(a),
@@ -51,7 +54,8 @@ fn main() -> std::process::ExitCode {
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            // Text from a file may sit in the message: never print raw bytes.
+            eprintln!("error: {}", output::sanitize(&format!("{e:#}"), 2000));
             std::process::ExitCode::FAILURE
         }
     }

@@ -134,16 +134,18 @@ pub fn gltf_output(mesh: &Mesh, opts: &BatchOptions) -> Result<GltfOutput> {
     Ok(GltfOutput { mesh: out, extra, frames: vf, summary })
 }
 
-/// Write `.glb` or `.gltf` (embedded buffer) by the extension, atomically.
-pub fn write_gltf(path: &Path, g: &GltfOutput) -> Result<()> {
+/// Stage `.glb` or `.gltf` (embedded buffer) by the extension in
+/// `outputs` (written when the caller commits).
+pub fn write_gltf(path: &Path, g: &GltfOutput, outputs: &mut crate::output::Outputs) -> Result<()> {
     let pb = spinner(format!("writing {}", path.display()));
     let r = if is_gltf_path(path) == Some(true) {
-        texspace_mesh::write_glb(path, &g.mesh, &g.extra)
+        texspace_mesh::glb_bytes(&g.mesh, &g.extra)
     } else {
-        texspace_mesh::write_gltf_embedded(path, &g.mesh, &g.extra)
+        texspace_mesh::gltf_embedded_bytes(&g.mesh, &g.extra)
     };
+    let r = r.map_err(|e| anyhow::anyhow!("{}: {e}", path.display())).and_then(|b| outputs.bytes(path, &b));
     pb.finish_and_clear();
-    r.map_err(anyhow::Error::new)
+    r
 }
 
 /// `Some(true)` for `.glb`, `Some(false)` for `.gltf`, `None` otherwise.

@@ -1,10 +1,9 @@
 //! NumPy `.npy` arrays in and out, with the checks SPEC §6 asks of a front
 //! end: shape, dtype, finiteness and index range, each error naming the file
-//! and the offending row. Outputs are written atomically.
+//! and the offending row. Outputs are written by `crate::output`.
 
 use anyhow::{anyhow, bail, Context, Result};
-use npyz::{DType, NpyFile, WriterBuilder};
-use std::io::BufWriter;
+use npyz::{DType, NpyFile};
 use std::path::{Path, PathBuf};
 
 /// A floating-point array read from a file: its values and shape.
@@ -132,70 +131,4 @@ pub fn read_indices(path: &Path, vertices: usize) -> Result<Vec<[u32; 3]>> {
         out.push(ix);
     }
     Ok(out)
-}
-
-/// Files written together: each goes to a temporary file beside its target
-/// and all are renamed into place only when every one is complete, so a
-/// failure never leaves a half-written output.
-#[derive(Default)]
-pub struct Outputs {
-    pending: Vec<(tempfile::NamedTempFile, PathBuf)>,
-}
-
-impl Outputs {
-    fn temp_for(path: &Path) -> Result<tempfile::NamedTempFile> {
-        let dir = match path.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
-        std::fs::create_dir_all(&dir).with_context(|| format!("{}: cannot create the directory", dir.display()))?;
-        tempfile::Builder::new()
-            .prefix(".texspace-")
-            .tempfile_in(&dir)
-            .with_context(|| format!("{}: cannot create a temporary file in {}", path.display(), dir.display()))
-    }
-
-    /// Stage an n-dimensional array of `T` with the given shape.
-    pub fn npy<T>(&mut self, path: &Path, shape: &[u64], data: &[T]) -> Result<()>
-    where
-        T: npyz::AutoSerialize + Copy,
-    {
-        let tmp = Self::temp_for(path)?;
-        {
-            let mut w = npyz::WriteOptions::new()
-                .default_dtype()
-                .shape(shape)
-                .writer(BufWriter::new(tmp.as_file()))
-                .begin_nd()
-                .with_context(|| format!("{}: cannot write", path.display()))?;
-            w.extend(data.iter().copied()).with_context(|| format!("{}: cannot write", path.display()))?;
-            w.finish().with_context(|| format!("{}: cannot write", path.display()))?;
-        }
-        self.pending.push((tmp, path.to_path_buf()));
-        Ok(())
-    }
-
-    /// Stage arbitrary bytes.
-    #[allow(dead_code)]
-    pub fn bytes(&mut self, path: &Path, data: &[u8]) -> Result<()> {
-        use std::io::Write;
-        let mut tmp = Self::temp_for(path)?;
-        tmp.write_all(data).with_context(|| format!("{}: cannot write", path.display()))?;
-        self.pending.push((tmp, path.to_path_buf()));
-        Ok(())
-    }
-
-    /// Rename every staged file into place.
-    pub fn commit(self) -> Result<()> {
-        for (tmp, path) in self.pending {
-            tmp.as_file().sync_all().ok();
-            #[cfg(unix)]
-            {
-                use std::os::unix::fs::PermissionsExt;
-                std::fs::set_permissions(tmp.path(), std::fs::Permissions::from_mode(0o644)).ok();
-            }
-            tmp.persist(&path).map_err(|e| anyhow!("{}: cannot move the finished file into place: {}", path.display(), e.error))?;
-        }
-        Ok(())
-    }
 }

@@ -3,7 +3,7 @@
 //! anisotropy and by status. A small software rasteriser; text in the
 //! public-domain 8×8 bitmap font of the `font8x8` crate.
 
-use crate::npy::Outputs;
+use crate::output::Outputs;
 use crate::stats::TriangleFacts;
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
@@ -456,34 +456,34 @@ fn histogram(name: &str, f: &TriangleFacts) -> Canvas {
     c
 }
 
-/// Write every picture into `dir`; returns the paths.
-pub fn all(dir: &Path, source: &Path, m: &Mesh, f: &TriangleFacts, v_down: bool) -> Result<Vec<PathBuf>> {
-    let name = source.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+/// The pictures' file names in `dir` for the mesh file `source`.
+pub fn paths(dir: &Path, source: &Path) -> Vec<PathBuf> {
     let stem = source.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "mesh".into());
+    ["hist", "uv-anisotropy", "uv-status", "mesh-anisotropy", "mesh-status"].iter().map(|k| dir.join(format!("{stem}-{k}.png"))).collect()
+}
+
+/// Stage every picture at [`paths`] in `out` (the caller commits).
+pub fn all(out: &mut Outputs, paths: &[PathBuf], source: &Path, m: &Mesh, f: &TriangleFacts, v_down: bool) -> Result<()> {
+    let name = source.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let scale = AnisoScale::of(f);
     let aniso = |t: usize| aniso_colour(f, &scale, t);
     let status = |t: usize| status_colour(f, t);
-    let mut pics: Vec<(String, Canvas)> = Vec::new();
-    pics.push((format!("{stem}-hist.png"), histogram(&name, f)));
+    let mut pics: Vec<Canvas> = Vec::new();
+    pics.push(histogram(&name, f));
     let mut c = uv_picture(&name, m, &aniso, v_down, "UV layout by anisotropy");
     aniso_legend(&mut c, &scale);
-    pics.push((format!("{stem}-uv-anisotropy.png"), c));
+    pics.push(c);
     let mut c = uv_picture(&name, m, &status, v_down, "UV layout by status");
     status_legend(&mut c, f);
-    pics.push((format!("{stem}-uv-status.png"), c));
+    pics.push(c);
     let mut c = mesh_picture(&name, m, &aniso, "mesh by anisotropy");
     aniso_legend(&mut c, &scale);
-    pics.push((format!("{stem}-mesh-anisotropy.png"), c));
+    pics.push(c);
     let mut c = mesh_picture(&name, m, &status, "mesh by status");
     status_legend(&mut c, f);
-    pics.push((format!("{stem}-mesh-status.png"), c));
-    let mut out = Outputs::default();
-    let mut paths = Vec::new();
-    for (file, canvas) in pics {
-        let p = dir.join(file);
-        out.bytes(&p, &canvas.png()?)?;
-        paths.push(p);
+    pics.push(c);
+    for (p, canvas) in paths.iter().zip(pics) {
+        out.bytes(p, &canvas.png()?)?;
     }
-    out.commit()?;
-    Ok(paths)
+    Ok(())
 }

@@ -42,10 +42,10 @@ fn az_el(l: [f32; 3]) -> (f32, f32) {
 }
 
 fn print_lights(lights: &[[f32; 3]]) {
-    println!("lights listed: {}", lights.len());
+    outln!("lights listed: {}", lights.len());
     for (i, l) in lights.iter().enumerate() {
         let (az, el) = az_el(*l);
-        println!("  {i:>3}  ({:>7.4}, {:>7.4}, {:>7.4})  azimuth {az:>6.1}°  elevation {el:>5.1}°", l[0], l[1], l[2]);
+        outln!("  {i:>3}  ({:>7.4}, {:>7.4}, {:>7.4})  azimuth {az:>6.1}°  elevation {el:>5.1}°", l[0], l[1], l[2]);
     }
 }
 
@@ -61,33 +61,33 @@ fn info(path: &std::path::Path) -> Result<()> {
     match ext.as_deref() {
         Some("lp") => {
             let entries = read_lp(path).with_context(|| format!("{}", path.display()))?;
-            println!("file: {}", path.display());
-            println!("format: light positions (.lp), {} photographs", entries.len());
+            outln!("file: {}", path.display());
+            outln!("format: light positions (.lp), {} photographs", entries.len());
             if let Some(e) = entries.first() {
                 if let Ok((w, h)) = image::image_dimensions(&e.image) {
-                    println!("size: {w}×{h} (first photograph)");
+                    outln!("size: {w}×{h} (first photograph)");
                 }
             }
             print_lights(&entries.iter().map(|e| e.light).collect::<Vec<_>>());
         }
         Some("ptm") => {
             let p = Ptm::read(path).with_context(|| format!("{}", path.display()))?;
-            println!("file: {}", path.display());
-            println!("format: {} (PTM 1.2), {:?} colour model", p.format.name(), p.color);
-            println!("size: {}×{}", p.width, p.height);
-            println!("scale: {}", p.scale.map(|s| format!("{s}")).join(" "));
-            println!("bias: {}", p.bias.map(|b| b.to_string()).join(" "));
+            outln!("file: {}", path.display());
+            outln!("format: {} (PTM 1.2), {:?} colour model", p.format.name(), p.color);
+            outln!("size: {}×{}", p.width, p.height);
+            outln!("scale: {}", p.scale.map(|s| format!("{s}")).join(" "));
+            outln!("bias: {}", p.bias.map(|b| b.to_string()).join(" "));
             if let Some(j) = &p.jpeg {
-                println!("jpeg: quality {}, {} planes, {} bytes compressed", j.quality, j.compressed_sizes.len(), j.compressed_sizes.iter().sum::<u64>());
+                outln!("jpeg: quality {}, {} planes, {} bytes compressed", j.quality, j.compressed_sizes.len(), j.compressed_sizes.iter().sum::<u64>());
             }
-            println!("basis: biquadratic lu², lv², lu·lv, lu, lv, 1");
+            outln!("basis: biquadratic lu², lv², lu·lv, lu, lv, 1");
             print_lights(&[]);
         }
         _ => {
             let t = RelightableTexture::open(path).with_context(|| format!("{}", path.display()))?;
-            println!("file: {}", path.display());
-            println!("format: relight/OpenLIME layout, {:?} basis ({} terms), {:?} colour model", t.basis(), t.basis().len(), t.color_model());
-            println!("size: {}×{}", t.width(), t.height());
+            outln!("file: {}", path.display());
+            outln!("format: relight/OpenLIME layout, {:?} basis ({} terms), {:?} colour model", t.basis(), t.basis().len(), t.color_model());
+            outln!("size: {}×{}", t.width(), t.height());
             print_lights(t.listed_lights());
         }
     }
@@ -95,7 +95,11 @@ fn info(path: &std::path::Path) -> Result<()> {
 }
 
 fn fit(lp: &std::path::Path, out: &std::path::Path, color: PtmColor) -> Result<()> {
+    crate::output::Outputs::plan(&[("--out", out)], &[lp])?;
     let entries = read_lp(lp).with_context(|| format!("{}", lp.display()))?;
+    // Checked again with the photographs the .lp names, before reading them.
+    let photos: Vec<&std::path::Path> = std::iter::once(lp).chain(entries.iter().map(|e| e.image.as_path())).collect();
+    let mut outputs = crate::output::Outputs::plan(&[("--out", out)], &photos)?;
     let mut images = Vec::with_capacity(entries.len());
     for e in &entries {
         let img = image::open(&e.image).with_context(|| format!("photograph {}", e.image.display()))?;
@@ -103,7 +107,9 @@ fn fit(lp: &std::path::Path, out: &std::path::Path, color: PtmColor) -> Result<(
     }
     let lights: Vec<[f32; 3]> = entries.iter().map(|e| e.light).collect();
     let ptm = fit_ptm(&lights, &images, color).with_context(|| format!("fitting {}", lp.display()))?;
-    ptm.write(out).with_context(|| format!("writing {}", out.display()))?;
+    let bytes = ptm.to_bytes().with_context(|| format!("writing {}", out.display()))?;
+    outputs.bytes(out, &bytes)?;
+    outputs.commit()?;
     // How well the polynomial reproduces the photographs (8-bit levels).
     let t = RelightableTexture::from_ptm(&ptm)?;
     let (mut se, mut n) = (0f64, 0u64);
@@ -123,7 +129,7 @@ fn fit(lp: &std::path::Path, out: &std::path::Path, color: PtmColor) -> Result<(
     if n == 0 {
         bail!("no photograph lit from above the surface");
     }
-    println!(
+    outln!(
         "wrote {} ({}, {}×{}, fitted to {} photographs; RMS difference from them {:.2} levels of 255)",
         out.display(),
         ptm.format.name(),

@@ -190,6 +190,14 @@ pub fn run(a: &RelightArgs) -> Result<()> {
     if a.gif.is_some() && a.turntable.is_none() {
         bail!("--gif needs --turntable N");
     }
+    // Outputs checked against each other and the inputs before any reading.
+    let mut outs = vec![("--out", a.out.as_path())];
+    outs.extend(a.gif.as_deref().map(|g| ("--gif", g)));
+    let mut ins = vec![a.texture.as_path()];
+    if a.mesh != "quad" {
+        ins.push(Path::new(&a.mesh));
+    }
+    let mut outputs = crate::output::Outputs::plan(&outs, &ins)?;
     let mut texture = Texture::open(&a.texture)?;
     if let Texture::Photos(p) = &mut texture {
         p.selection = a.blend;
@@ -263,7 +271,8 @@ pub fn run(a: &RelightArgs) -> Result<()> {
     match a.turntable {
         None => {
             let r = draw(base)?;
-            sheet::save_png(&r.to_rgb8(), &a.out).map_err(|e| anyhow::anyhow!("writing {e}"))?;
+            outputs.write_path(&a.out, |p| sheet::save_png(&r.to_rgb8(), p).map_err(|e| anyhow::anyhow!("writing {e}")))?;
+            outputs.commit()?;
             report(&r, &mesh, &a.out);
         }
         Some(n) => {
@@ -288,11 +297,15 @@ pub fn run(a: &RelightArgs) -> Result<()> {
                 sheet_cells.push(c);
             }
             let title = format!("LIGHT TURNTABLE, {} RULE", a.rule.name());
-            sheet::save_png(&sheet::contact_sheet(&sheet_cells, cols, &[], &[], &title), &a.out).map_err(|e| anyhow::anyhow!("writing {e}"))?;
-            println!("wrote {} ({n} light azimuths about {:?}, {}×{} each)", a.out.display(), axis, size.0, size.1);
+            let img = sheet::contact_sheet(&sheet_cells, cols, &[], &[], &title);
+            outputs.write_path(&a.out, |p| sheet::save_png(&img, p).map_err(|e| anyhow::anyhow!("writing {e}")))?;
             if let Some(g) = &a.gif {
-                sheet::write_gif(g, &cells, 120).map_err(anyhow::Error::msg)?;
-                println!("wrote {} ({n} frames)", g.display());
+                outputs.write_path(g, |p| sheet::write_gif(p, &cells, 120).map_err(anyhow::Error::msg))?;
+            }
+            outputs.commit()?;
+            outln!("wrote {} ({n} light azimuths about {:?}, {}×{} each)", a.out.display(), axis, size.0, size.1);
+            if let Some(g) = &a.gif {
+                outln!("wrote {} ({n} frames)", g.display());
             }
         }
     }
@@ -303,7 +316,7 @@ fn report(r: &texspace_render::Render, mesh: &Mesh, out: &Path) {
     let covered: Vec<usize> = (0..r.coverage.len()).filter(|&i| r.coverage[i] > 0.0).collect();
     let mean_lw = covered.iter().map(|&i| r.light_w[i] as f64).sum::<f64>() / covered.len().max(1) as f64;
     let bad = r.status.iter().filter(|s| **s != Status::OK).count();
-    println!(
+    outln!(
         "wrote {} ({}×{}, {} triangles, {bad} degenerate; {:.1}% of pixels covered; mean texture-space light elevation {:.1}°)",
         out.display(),
         r.width,

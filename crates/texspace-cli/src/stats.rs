@@ -211,18 +211,32 @@ pub fn run(args: &StatsArgs) -> Result<()> {
     if !(args.near_degenerate.is_finite() && args.near_degenerate >= 0.0) {
         anyhow::bail!("--near-degenerate must be a non-negative number, got {}", args.near_degenerate);
     }
+    // The pictures' folder made and every picture checked before reading.
+    let plot = match &args.plot {
+        Some(dir) => {
+            if dir.exists() && !dir.is_dir() {
+                anyhow::bail!("--plot {}: not a folder", dir.display());
+            }
+            std::fs::create_dir_all(dir).map_err(|e| anyhow::anyhow!("--plot {}: cannot create the folder: {e}", dir.display()))?;
+            let paths = crate::plot::paths(dir, &args.mesh);
+            let out = crate::output::Outputs::plan(&paths.iter().map(|p| ("--plot", p.as_path())).collect::<Vec<_>>(), &[args.mesh.as_path()])?;
+            Some((paths, out))
+        }
+        None => None,
+    };
     let loaded = mesh_frames::load(&args.mesh, args.flip_v, args.world)?;
     let f = facts(&loaded.mesh, args.near_degenerate, args.threads)?;
     let r = report(&args.mesh, &loaded, &f, args);
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&r)?);
+        outln!("{}", serde_json::to_string_pretty(&r)?);
     } else {
-        print!("{}", text(&r));
+        out!("{}", text(&r));
     }
-    if let Some(dir) = &args.plot {
+    if let Some((paths, mut out)) = plot {
         let v_down = loaded.v_down() != args.flip_v;
-        let written = crate::plot::all(dir, &args.mesh, &loaded.mesh, &f, v_down)?;
-        for p in written {
+        crate::plot::all(&mut out, &paths, &args.mesh, &loaded.mesh, &f, v_down)?;
+        out.commit()?;
+        for p in paths {
             eprintln!("wrote {}", p.display());
         }
     }
