@@ -59,7 +59,7 @@ pub fn run(args: &DemoArgs) -> Result<()> {
     let summary = batch::frames(&view, &BatchOptions::default(), &mut frames, &mut status)?;
     let took = start.elapsed();
     outln!("frames (f32, estimate rule, all threads): {:.2} ms, {:.1} ns/triangle", took.as_secs_f64() * 1e3, took.as_secs_f64() * 1e9 / t as f64);
-    outln!("  {}\n", describe(&summary));
+    outln!("  {}\n", describe(&summary, "f32"));
 
     let analysis = batch::analyze_all(&view, ISOTROPY_TOLERANCE, None)?;
     let ok: Vec<_> = analysis.iter().filter(|a| a.status.is_ok()).collect();

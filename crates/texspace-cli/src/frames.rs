@@ -23,7 +23,7 @@ pub enum Precision {
 pub struct FrameArgs {
     /// Normal-scale rule: estimate, lower, upper, arithmetic, geometric,
     /// harmonic, isotropic, or a fixed positive number.
-    #[arg(long, default_value = "estimate", value_parser = parse_rule)]
+    #[arg(long, default_value = "estimate", value_parser = parse_rule, allow_hyphen_values = true)]
     pub rule: NormalScale,
     /// Multiplier on the rule's b/a (bump depth control).
     #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
@@ -37,7 +37,18 @@ pub struct FrameArgs {
     pub threads: Option<usize>,
 }
 
-fn parse_rule(s: &str) -> Result<NormalScale, String> {
+/// A rule name or a fixed b/a. A fixed b/a is a length (world units per
+/// unit of texture coordinate, the third row's (b/a)·n̂): zero, negative
+/// (which would turn the normal inwards) or non-finite is refused with
+/// that reason.
+pub fn parse_rule(s: &str) -> Result<NormalScale, String> {
+    if let Ok(k) = s.trim().parse::<f64>() {
+        if !(k.is_finite() && k > 0.0) {
+            return Err(format!(
+                "{k}: a fixed normal scale b/a is a length (world units per unit of texture coordinate) and must be a positive finite number; a negative one would point the normal into the surface"
+            ));
+        }
+    }
     s.parse().map_err(|e: texspace::ParseRuleError| e.to_string())
 }
 
@@ -135,12 +146,19 @@ pub struct FramesArgs {
     pub out_lights: Option<PathBuf>,
 }
 
-/// Print a one-line summary of a batch.
-pub fn describe(s: &Summary) -> String {
-    format!(
-        "{} triangles: {} ok, {} degenerate positions, {} degenerate uvs, {} non-finite, {} out of range; {} mirrored",
-        s.triangles, s.ok, s.degenerate_positions, s.degenerate_uvs, s.non_finite, s.out_of_range, s.mirrored
-    )
+/// The one-line summary of a batch ([`crate::counts`]: exclusive parts,
+/// the precision they were decided in).
+pub fn describe(s: &Summary, precision: &str) -> String {
+    crate::counts::Counts::from_summary(s).line(precision)
+}
+
+impl Precision {
+    pub fn name(self) -> &'static str {
+        match self {
+            Precision::F32 => "f32",
+            Precision::F64 => "f64",
+        }
+    }
 }
 
 fn flat3<S: Copy>(v: &[S]) -> &[[S; 3]] {
@@ -333,7 +351,15 @@ fn run_gltf(args: &FramesArgs, path: &std::path::Path, out: &std::path::Path, mu
     }
     mesh_frames::write_gltf(out, &g, &mut outputs)?;
     outputs.commit()?;
-    eprintln!("{}", describe(&g.summary));
+    eprintln!("{}", describe(&g.summary, "f32"));
+    if !loaded.v_down() {
+        let c = crate::counts::Counts::from_summary(&g.summary);
+        eprintln!(
+            "note: these counts are of the texture coordinates converted to glTF's V down (v -> 1 - v), the ones written; in {}'s own V-up coordinates (as `texspace stats` and .npy output count them) {} are mirrored",
+            path.display(),
+            c.ok - c.mirrored
+        );
+    }
     eprintln!("{}", describe_vertices(loaded.mesh.vertex_count(), &g.frames));
     Ok(())
 }
@@ -427,6 +453,6 @@ fn finish(args: &FramesArgs, inp: Inputs, mut outputs: Outputs) -> Result<()> {
     }
     .context("texspace frames")?;
     outputs.commit()?;
-    eprintln!("{}", describe(&summary));
+    eprintln!("{}", describe(&summary, precision.name()));
     Ok(())
 }

@@ -3,6 +3,7 @@
 #[macro_use]
 mod output;
 mod bench;
+mod counts;
 mod demo;
 mod frames;
 mod mesh_frames;

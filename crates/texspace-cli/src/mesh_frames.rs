@@ -74,6 +74,9 @@ pub fn load(path: &Path, flip_v: bool, world: bool) -> Result<LoadedMesh> {
     let mesh = texspace_mesh::read_mesh(path, &opts);
     pb.finish_and_clear();
     let mesh = mesh.map_err(anyhow::Error::new)?;
+    if mesh.indices.is_empty() {
+        bail!("no faces found in {}", path.display());
+    }
     for w in &mesh.warnings {
         eprintln!("warning: {w}");
     }

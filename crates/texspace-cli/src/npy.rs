@@ -42,13 +42,54 @@ impl FloatArray {
     }
 }
 
+/// Bytes before the data: magic (6), version (2), header length (2 in
+/// version 1, 4 in versions 2 and 3), the header.
+fn data_offset(path: &Path, f: &mut std::fs::File) -> Result<u64> {
+    use std::io::Read;
+    let mut head = [0u8; 12];
+    let n = f.read(&mut head).with_context(|| format!("{}: cannot read", path.display()))?;
+    if n < 10 || &head[..6] != b"\x93NUMPY" {
+        bail!("{}: not a valid .npy file (no \\x93NUMPY signature)", path.display());
+    }
+    Ok(match head[6] {
+        1 => 10 + u16::from_le_bytes([head[8], head[9]]) as u64,
+        2 | 3 if n == 12 => 12 + u32::from_le_bytes([head[8], head[9], head[10], head[11]]) as u64,
+        v => bail!("{}: unsupported .npy version {v}", path.display()),
+    })
+}
+
+/// Open a `.npy` file and check that the data its header declares (shape ×
+/// item size) is exactly what the file holds, before anything is
+/// allocated from it.
 fn open(path: &Path) -> Result<NpyFile<std::io::BufReader<std::fs::File>>> {
-    let f = std::fs::File::open(path).with_context(|| format!("{}: cannot open", path.display()))?;
+    let mut f = std::fs::File::open(path).with_context(|| format!("{}: cannot open", path.display()))?;
+    let file_len = f.metadata().with_context(|| format!("{}: cannot open", path.display()))?.len();
+    let offset = data_offset(path, &mut f)?;
+    use std::io::Seek;
+    f.rewind().with_context(|| format!("{}: cannot read", path.display()))?;
     let npy = NpyFile::new(std::io::BufReader::new(f)).with_context(|| format!("{}: not a valid .npy file", path.display()))?;
     if npy.order() != npyz::Order::C {
         bail!("{}: the array is in Fortran order; save it C-contiguous (np.ascontiguousarray)", path.display());
     }
-    Ok(npy)
+    let shape = npy.shape().to_vec();
+    // Other dtypes are refused by the readers, with their own message.
+    let Some(item) = (match npy.dtype() {
+        DType::Plain(t) => t.num_bytes().map(|b| b as u64),
+        _ => None,
+    }) else {
+        return Ok(npy);
+    };
+    let declared = shape.iter().try_fold(item, |acc, &d| acc.checked_mul(d));
+    let present = file_len.saturating_sub(offset);
+    match declared {
+        None => bail!("{}: the header declares shape {}, more values than any file can hold (the product overflows)", path.display(), shape_str(&shape)),
+        Some(d) if d != present => bail!(
+            "{}: the header declares shape {} of {item}-byte values = {d} bytes of data, but the file holds {present}",
+            path.display(),
+            shape_str(&shape)
+        ),
+        Some(_) => Ok(npy),
+    }
 }
 
 fn type_code(path: &Path, dtype: &DType) -> Result<String> {

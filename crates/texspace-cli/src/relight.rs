@@ -45,7 +45,7 @@ pub struct RelightArgs {
     pub ortho: bool,
     /// Normal-scale rule: estimate, lower, upper, arithmetic, geometric,
     /// harmonic, isotropic, or a fixed positive number.
-    #[arg(long, default_value = "estimate", value_parser = parse_rule)]
+    #[arg(long, default_value = "estimate", value_parser = crate::frames::parse_rule, allow_hyphen_values = true)]
     pub rule: NormalScale,
     /// Multiplier on the rule's b/a (bump depth: larger, shorter shadows).
     #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
@@ -104,10 +104,6 @@ pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
         return Err(format!("{s:?}: width and height must be 1..=8192"));
     }
     Ok((w, h))
-}
-
-fn parse_rule(s: &str) -> Result<NormalScale, String> {
-    s.parse().map_err(|e: texspace::ParseRuleError| e.to_string())
 }
 
 fn parse_mode(s: &str) -> Result<Mode, String> {

@@ -6,7 +6,7 @@ use anyhow::Result;
 use clap::Args;
 use serde_json::{json, Value};
 use std::path::PathBuf;
-use texspace::{analysis::ISOTROPY_TOLERANCE, batch, MeshView, NormalScale, Status, TriangleAnalysis};
+use texspace::{analysis::ISOTROPY_TOLERANCE, batch, MeshView, NormalScale, TriangleAnalysis};
 
 /// `texspace stats`.
 #[derive(Args, Debug)]
@@ -34,6 +34,11 @@ pub struct StatsArgs {
     /// Threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Precision in which degenerate triangles (and so the ok and mirrored
+    /// counts) are decided: f32, as `texspace frames` does on mesh files,
+    /// or f64. Anisotropy and b/a are computed in f64 either way.
+    #[arg(long, value_enum, default_value = "f32")]
+    pub precision: crate::frames::Precision,
 }
 
 /// Percentiles reported for every distribution.
@@ -74,12 +79,26 @@ pub struct TriangleFacts {
     pub near_degenerate: Vec<bool>,
 }
 
-/// Analyse every triangle (f64).
-pub fn facts(m: &texspace_mesh::Mesh, near: f64, threads: Option<usize>) -> Result<TriangleFacts> {
+/// Analyse every triangle (f64), the status and `Δ < 0` of each decided
+/// in `precision` (the counts of [`crate::counts`]).
+pub fn facts(m: &texspace_mesh::Mesh, near: f64, threads: Option<usize>, precision: crate::frames::Precision) -> Result<TriangleFacts> {
     let p: Vec<[f64; 3]> = m.positions.iter().map(|p| p.map(f64::from)).collect();
     let c: Vec<[f64; 2]> = m.uvs.iter().map(|c| c.map(f64::from)).collect();
     let view = MeshView { positions: &p, uvs: &c, indices: Some(&m.indices) };
-    let analysis = batch::analyze_all(&view, ISOTROPY_TOLERANCE, threads)?;
+    let mut analysis = batch::analyze_all(&view, ISOTROPY_TOLERANCE, threads)?;
+    if precision == crate::frames::Precision::F32 {
+        let view32 = MeshView { positions: &m.positions, uvs: &m.uvs, indices: Some(&m.indices) };
+        let a32 = batch::analyze_all(&view32, ISOTROPY_TOLERANCE, threads)?;
+        for (a, b) in analysis.iter_mut().zip(&a32) {
+            // f64 has the numbers only where it finds the triangle ok (a
+            // triangle degenerate in f64 and not in f32 has not been seen:
+            // f32's threshold is 5e8 times coarser).
+            if a.status.is_ok() {
+                a.status = b.status;
+                a.mirrored = b.mirrored;
+            }
+        }
+    }
     let uv_area2: Vec<f64> = m
         .indices
         .iter()
@@ -100,8 +119,8 @@ pub fn report(path: &std::path::Path, loaded: &LoadedMesh, f: &TriangleFacts, ar
     let a = &f.analysis;
     let t = a.len();
     let ok: Vec<&TriangleAnalysis<f64>> = a.iter().filter(|x| x.status.is_ok()).collect();
-    let count = |s: Status| a.iter().filter(|x| x.status == s).count();
-    let mirrored = ok.iter().filter(|x| x.mirrored).count();
+    let counts = crate::counts::Counts::from_statuses(a.iter().map(|x| (x.status, x.mirrored)));
+    let mirrored = counts.mirrored;
     let isotropic = ok.iter().filter(|x| x.isotropic).count();
     let frac = |n: usize, d: usize| if d == 0 { 0.0 } else { n as f64 / d as f64 };
     let pct = |mut v: Vec<f64>| {
@@ -126,13 +145,14 @@ pub fn report(path: &std::path::Path, loaded: &LoadedMesh, f: &TriangleFacts, ar
         "flip_v": args.flip_v,
         "vertices": m.vertex_count(),
         "triangles": t,
+        "precision": args.precision.name(),
         "status": {
-            "ok": ok.len(),
-            "degenerate_positions": count(Status::DEGENERATE_POSITIONS),
-            "degenerate_uvs": count(Status::DEGENERATE_UVS),
-            "degenerate_both": count(Status(3)),
-            "non_finite": count(Status::NON_FINITE),
-            "out_of_range": count(Status::OUT_OF_RANGE),
+            "ok": counts.ok,
+            "degenerate_positions": counts.positions_only,
+            "degenerate_uvs": counts.uvs_only,
+            "degenerate_both": counts.both,
+            "non_finite": counts.non_finite,
+            "out_of_range": counts.out_of_range,
         },
         "mirrored": mirrored,
         "mirrored_fraction": frac(mirrored, ok.len()),
@@ -167,7 +187,8 @@ pub fn text(r: &Value) -> String {
     o += &format!("{} ({}, V {})\n", r["file"].as_str().unwrap_or(""), r["format"].as_str().unwrap_or(""), r["v_convention"].as_str().unwrap_or(""));
     o += &format!("  vertices              {}\n  triangles             {}\n", u("vertices"), u("triangles"));
     o += &format!(
-        "  status                {} ok, {} degenerate positions, {} degenerate uvs, {} both, {} non-finite, {} out of range\n",
+        "  status ({})          {} ok, {} degenerate positions only, {} degenerate uvs only, {} both, {} non-finite, {} out of range (exclusive: they add up to the triangles)\n",
+        r["precision"].as_str().unwrap_or(""),
         s("ok"),
         s("degenerate_positions"),
         s("degenerate_uvs"),
@@ -225,7 +246,7 @@ pub fn run(args: &StatsArgs) -> Result<()> {
         None => None,
     };
     let loaded = mesh_frames::load(&args.mesh, args.flip_v, args.world)?;
-    let f = facts(&loaded.mesh, args.near_degenerate, args.threads)?;
+    let f = facts(&loaded.mesh, args.near_degenerate, args.threads, args.precision)?;
     let r = report(&args.mesh, &loaded, &f, args);
     if args.json {
         outln!("{}", serde_json::to_string_pretty(&r)?);

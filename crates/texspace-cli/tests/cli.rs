@@ -126,7 +126,7 @@ fn indexed_mesh_with_lights_matches_the_library() {
         String::from_utf8_lossy(&o.stderr).into_owned()
     };
     let log = run(&["--threads", "1"], "ld.npy");
-    assert!(log.contains("4 triangles: 3 ok, 1 degenerate positions"), "{log}");
+    assert!(log.contains("4 triangles: 3 ok, 0 degenerate positions only, 0 degenerate uvs only, 1 both"), "{log}");
     run(&["--point-lights"], "lp.npy");
     let mesh = MeshView { positions: &pos, uvs: &uv, indices: Some(&ix) };
     let mut m = vec![[[0f32; 3]; 3]; 4];

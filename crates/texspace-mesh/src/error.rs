@@ -143,6 +143,37 @@ pub enum MeshError {
         /// What is wrong.
         message: String,
     },
+    /// The file was read but holds no face (triangle or polygon): nothing
+    /// to compute frames on. Random bytes named `.obj` end here too.
+    #[error("no faces found in {file}")]
+    NoFaces {
+        /// Path or name of the file.
+        file: String,
+    },
+}
+
+/// Text from a file made safe to put in a message: control characters
+/// escaped, invalid UTF-8 shown as `?`, at most `max` characters.
+pub(crate) fn shown_max(bytes: &[u8], max: usize) -> String {
+    let s = String::from_utf8_lossy(bytes);
+    let mut o = String::new();
+    for (n, c) in s.chars().enumerate() {
+        if n == max {
+            o.push('…');
+            break;
+        }
+        match c {
+            '\u{fffd}' => o.push('?'),
+            c if c.is_control() => o.extend(c.escape_default()),
+            c => o.push(c),
+        }
+    }
+    o
+}
+
+/// [`shown_max`] with 40 characters: a token or a name.
+pub(crate) fn shown(bytes: &[u8]) -> String {
+    shown_max(bytes, 40)
 }
 
 impl MeshError {

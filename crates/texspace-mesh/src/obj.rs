@@ -145,6 +145,11 @@ pub fn read_obj(bytes: &[u8], file: &str, opts: &ReadOptions) -> Result<Mesh, Me
             "{file}: {corners_without_normal} face corners have no normal index; normals dropped"
         ));
     }
+    if mesh.indices.is_empty() {
+        return Err(MeshError::NoFaces {
+            file: file.to_string(),
+        });
+    }
     if mesh.indices.len() > u32::MAX as usize {
         return Err(MeshError::Unsupported {
             file: file.to_string(),
@@ -162,7 +167,7 @@ pub fn read_obj(bytes: &[u8], file: &str, opts: &ReadOptions) -> Result<Mesh, Me
 }
 
 fn lossy(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
+    crate::error::shown(b)
 }
 
 /// Parses up to `N` floats (at least `min`), ignoring any further tokens.

@@ -2,7 +2,7 @@
 
 use std::collections::HashMap;
 
-use crate::error::{Location, MeshError};
+use crate::error::{shown, shown_max, Location, MeshError};
 use crate::mesh::{weld_ids, Mesh, Primitive, ReadOptions};
 
 fn uv_key(t: [f32; 2]) -> [u32; 2] {
@@ -97,14 +97,14 @@ impl Body<'_> {
                     return Err("unexpected end of data".into());
                 }
                 let tok = &d[start..p];
-                let s = std::str::from_utf8(tok).map_err(|_| "non-ASCII token".to_string())?;
+                let s = std::str::from_utf8(tok).map_err(|_| format!("non-ASCII token '{}'", shown(tok)))?;
                 let x: f64 = match ty {
                     Scalar::F32 | Scalar::F64 => {
-                        s.parse().map_err(|_| format!("'{s}' is not a number"))?
+                        s.parse().map_err(|_| format!("'{}' is not a number", shown(tok)))?
                     }
                     _ => s
                         .parse::<i64>()
-                        .map_err(|_| format!("'{s}' is not an integer"))?
+                        .map_err(|_| format!("'{}' is not an integer", shown(tok)))?
                         as f64,
                 };
                 Ok(x)
@@ -170,8 +170,11 @@ pub fn read_ply(bytes: &[u8], file: &str, opts: &ReadOptions) -> Result<Mesh, Me
     let mut positions: Vec<[f32; 3]> = Vec::new();
     let mut uvs: Option<Vec<[f32; 2]>> = None;
     let mut normals: Option<Vec<[f32; 3]>> = None;
-    let mut faces: Vec<Vec<u32>> = Vec::new();
-    let mut face_uvs: Vec<Vec<[f32; 2]>> = Vec::new();
+    // Faces flattened: corner vertex indices (and per-corner UVs), and where
+    // each face ends.
+    let mut corners: Vec<u32> = Vec::new();
+    let mut corner_uvs: Vec<[f32; 2]> = Vec::new();
+    let mut face_ends: Vec<usize> = Vec::new();
     let mut have_vertex = false;
     let mut have_face_uv = false;
     let mut warnings = Vec::new();
@@ -189,10 +192,34 @@ pub fn read_ply(bytes: &[u8], file: &str, opts: &ReadOptions) -> Result<Mesh, Me
             )
         };
         let find = |n: &str| el.props.iter().position(|p| p.name == n);
-        // Never trust counts for allocation: cap by the bytes left.
-        let cap = (el.count as usize).min(bytes.len().saturating_sub(body.pos) + 1);
         let is_vertex = el.name == "vertex" && !have_vertex;
-        let is_face = el.name == "face" && faces.is_empty() && !have_face_uv;
+        let is_face = el.name == "face" && face_ends.is_empty() && !have_face_uv;
+        // Never trust counts for allocation: the rows must fit in the bytes
+        // left, at their smallest (binary: every scalar and list count, a
+        // face's vertex list with 3 items; ASCII: one byte per value).
+        let min_row: u64 = el
+            .props
+            .iter()
+            .map(|p| match (format, &p.kind) {
+                (Format::Ascii, Kind::List { .. }) if is_face && is_vertex_list(&p.name) => 4,
+                (Format::Ascii, _) => 1,
+                (_, Kind::Scalar(t)) => t.size() as u64,
+                (_, Kind::List { count, item }) if is_face && is_vertex_list(&p.name) => (count.size() + 3 * item.size()) as u64,
+                (_, Kind::List { count, .. }) => count.size() as u64,
+            })
+            .sum();
+        let left = bytes.len().saturating_sub(body.pos) as u64;
+        if !matches!(el.count.checked_mul(min_row), Some(need) if need <= left) {
+            return Err(MeshError::malformed(
+                file,
+                Location::File,
+                format!(
+                    "element '{}' declares {} rows of at least {min_row} bytes each, but only {left} bytes follow",
+                    el.name, el.count
+                ),
+            ));
+        }
+        let cap = if el.props.is_empty() { 0 } else { el.count as usize };
         let (mut ix, mut iy, mut iz, mut iu, mut iv, mut inx, mut iny, mut inz) =
             (None, None, None, None, None, None, None, None);
         let (mut ifv, mut ift) = (None, None);
@@ -240,12 +267,23 @@ pub fn read_ply(bytes: &[u8], file: &str, opts: &ReadOptions) -> Result<Mesh, Me
         } else if is_face {
             ifv = find("vertex_indices").or_else(|| find("vertex_index"));
             if let Some(i) = ifv {
-                if !matches!(el.props[i].kind, Kind::List { .. }) {
-                    return Err(MeshError::malformed(
-                        file,
-                        Location::File,
-                        "face vertex_indices is not a list",
-                    ));
+                match el.props[i].kind {
+                    Kind::List { item: Scalar::F32 | Scalar::F64, .. } => {
+                        // ASCII rejects "1.5" as an index; binary must too.
+                        return Err(MeshError::malformed(
+                            file,
+                            Location::File,
+                            "face vertex_indices has floating-point items; vertex indices must be an integer type",
+                        ));
+                    }
+                    Kind::List { .. } => {}
+                    Kind::Scalar(_) => {
+                        return Err(MeshError::malformed(
+                            file,
+                            Location::File,
+                            "face vertex_indices is not a list",
+                        ))
+                    }
                 }
             } else {
                 return Err(MeshError::malformed(
@@ -256,7 +294,8 @@ pub fn read_ply(bytes: &[u8], file: &str, opts: &ReadOptions) -> Result<Mesh, Me
             }
             ift = find("texcoord").filter(|&i| matches!(el.props[i].kind, Kind::List { .. }));
             have_face_uv = ift.is_some();
-            faces.reserve(cap);
+            face_ends.reserve(cap);
+            corners.reserve(cap.saturating_mul(3));
         }
         let mut vals = [0f64; 8];
         let mut list: Vec<f64> = Vec::new();
@@ -361,7 +400,6 @@ pub fn read_ply(bytes: &[u8], file: &str, opts: &ReadOptions) -> Result<Mesh, Me
                         format!("face with {} vertices; at least 3 needed", list.len()),
                     ));
                 }
-                let mut f = Vec::with_capacity(list.len());
                 for &i in &list {
                     if !(i >= 0.0 && i < positions.len() as f64 && have_vertex) {
                         return Err(MeshError::IndexOutOfRange {
@@ -372,7 +410,7 @@ pub fn read_ply(bytes: &[u8], file: &str, opts: &ReadOptions) -> Result<Mesh, Me
                             count: positions.len(),
                         });
                     }
-                    f.push(i as u32);
+                    corners.push(i as u32);
                 }
                 if have_face_uv {
                     if tlist.len() != 2 * list.len() {
@@ -385,7 +423,6 @@ pub fn read_ply(bytes: &[u8], file: &str, opts: &ReadOptions) -> Result<Mesh, Me
                             ),
                         ));
                     }
-                    let mut fu = Vec::with_capacity(list.len());
                     for c in tlist.chunks_exact(2) {
                         let mut t = [c[0] as f32, c[1] as f32];
                         if !t.iter().all(|c| c.is_finite()) {
@@ -394,11 +431,10 @@ pub fn read_ply(bytes: &[u8], file: &str, opts: &ReadOptions) -> Result<Mesh, Me
                         if opts.flip_v {
                             t[1] = 1.0 - t[1];
                         }
-                        fu.push(t);
+                        corner_uvs.push(t);
                     }
-                    face_uvs.push(fu);
                 }
-                faces.push(f);
+                face_ends.push(corners.len());
             }
         }
         if !is_vertex && !is_face && (el.name == "vertex" || el.name == "face") {
@@ -417,11 +453,24 @@ pub fn read_ply(bytes: &[u8], file: &str, opts: &ReadOptions) -> Result<Mesh, Me
         warnings,
         ..Mesh::default()
     };
+    let faces = || {
+        face_ends.iter().scan(0usize, |start, &end| {
+            let r = *start..end;
+            *start = end;
+            Some(r)
+        })
+    };
+    if face_ends.is_empty() {
+        return Err(MeshError::NoFaces {
+            file: file.to_string(),
+        });
+    }
     if let Some(uv) = uvs {
         mesh.positions = positions;
         mesh.uvs = uv;
         mesh.normals = normals;
-        for f in &faces {
+        for r in faces() {
+            let f = &corners[r];
             for i in 1..f.len() - 1 {
                 mesh.indices.push([f[0], f[i], f[i + 1]]);
             }
@@ -429,7 +478,8 @@ pub fn read_ply(bytes: &[u8], file: &str, opts: &ReadOptions) -> Result<Mesh, Me
     } else if have_face_uv {
         let mut map: HashMap<(u32, [u32; 2]), u32> = HashMap::new();
         let mut nm_out = normals.as_ref().map(|_| Vec::new());
-        for (f, fu) in faces.iter().zip(&face_uvs) {
+        for r in faces() {
+            let (f, fu) = (&corners[r.clone()], &corner_uvs[r]);
             let corners: Vec<u32> = f
                 .iter()
                 .zip(fu)
@@ -471,6 +521,10 @@ pub fn read_ply(bytes: &[u8], file: &str, opts: &ReadOptions) -> Result<Mesh, Me
     Ok(mesh)
 }
 
+fn is_vertex_list(name: &str) -> bool {
+    name == "vertex_indices" || name == "vertex_index"
+}
+
 /// Parses the header; returns the elements, the format and the byte offset of the body.
 fn parse_header(bytes: &[u8], file: &str) -> Result<(Vec<Element>, Format, usize), MeshError> {
     let mut pos = 0usize;
@@ -489,7 +543,8 @@ fn parse_header(bytes: &[u8], file: &str) -> Result<(Vec<Element>, Format, usize
         lineno += 1;
         let line = &rest[..end];
         pos += end + 1;
-        let err = |m: String| MeshError::malformed(file, Location::Line(lineno), m);
+        // Header text in a message is escaped and cut (never raw bytes).
+        let err = |m: String| MeshError::malformed(file, Location::Line(lineno), shown_max(m.as_bytes(), 160));
         let line = std::str::from_utf8(line).map_err(|_| err("header line is not text".into()))?;
         let line = line.trim_end_matches('\r');
         let toks: Vec<&str> = line.split_ascii_whitespace().collect();
@@ -523,7 +578,7 @@ fn parse_header(bytes: &[u8], file: &str) -> Result<(Vec<Element>, Format, usize
                     .parse()
                     .map_err(|_| err(format!("bad element count '{}'", toks[2])))?;
                 elements.push(Element {
-                    name: toks[1].to_string(),
+                    name: shown(toks[1].as_bytes()),
                     count,
                     props: Vec::new(),
                 });
@@ -553,7 +608,7 @@ fn parse_header(bytes: &[u8], file: &str) -> Result<(Vec<Element>, Format, usize
                     (Kind::Scalar(ty), toks[2])
                 };
                 el.props.push(Property {
-                    name: name.to_string(),
+                    name: shown(name.as_bytes()),
                     kind,
                 });
             }
