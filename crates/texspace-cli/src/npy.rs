@@ -43,19 +43,49 @@ impl FloatArray {
 }
 
 /// Bytes before the data: magic (6), version (2), header length (2 in
-/// version 1, 4 in versions 2 and 3), the header.
-fn data_offset(path: &Path, f: &mut std::fs::File) -> Result<u64> {
+/// version 1, 4 in versions 2 and 3), the header. Also checks, before
+/// `npyz` multiplies them, that the declared dimensions' product fits.
+fn data_offset(path: &Path, f: &mut std::fs::File, file_len: u64) -> Result<u64> {
     use std::io::Read;
     let mut head = [0u8; 12];
     let n = f.read(&mut head).with_context(|| format!("{}: cannot read", path.display()))?;
     if n < 10 || &head[..6] != b"\x93NUMPY" {
         bail!("{}: not a valid .npy file (no \\x93NUMPY signature)", path.display());
     }
-    Ok(match head[6] {
-        1 => 10 + u16::from_le_bytes([head[8], head[9]]) as u64,
-        2 | 3 if n == 12 => 12 + u32::from_le_bytes([head[8], head[9], head[10], head[11]]) as u64,
+    let (start, len) = match head[6] {
+        1 => (10u64, u16::from_le_bytes([head[8], head[9]]) as u64),
+        2 | 3 if n == 12 => (12, u32::from_le_bytes([head[8], head[9], head[10], head[11]]) as u64),
         v => bail!("{}: unsupported .npy version {v}", path.display()),
-    })
+    };
+    if start + len > file_len {
+        bail!("{}: the header declares {len} bytes of header, but the file holds {}", path.display(), file_len - start);
+    }
+    use std::io::{Seek, SeekFrom};
+    f.seek(SeekFrom::Start(start)).with_context(|| format!("{}: cannot read", path.display()))?;
+    let mut text = vec![0u8; len as usize];
+    f.read_exact(&mut text).with_context(|| format!("{}: cannot read", path.display()))?;
+    let text = String::from_utf8_lossy(&text);
+    if let Some(i) = text.find("'shape'") {
+        let rest = &text[i + 7..];
+        if let (Some(a), Some(b)) = (rest.find('('), rest.find(')')) {
+            if a < b {
+                // Every dimension a number that fits, and their product
+                // times the widest item (16 bytes) too.
+                let mut product: Option<u64> = Some(16);
+                for d in rest[a + 1..b].split(',').map(str::trim).filter(|d| !d.is_empty()) {
+                    product = d.parse::<u64>().ok().and_then(|d| product?.checked_mul(d));
+                }
+                if product.is_none() {
+                    bail!(
+                        "{}: the header declares shape {}, more values than any file can hold (the product overflows)",
+                        path.display(),
+                        crate::output::sanitize(&rest[a..=b], 80)
+                    );
+                }
+            }
+        }
+    }
+    Ok(start + len)
 }
 
 /// Open a `.npy` file and check that the data its header declares (shape ×
@@ -64,7 +94,7 @@ fn data_offset(path: &Path, f: &mut std::fs::File) -> Result<u64> {
 fn open(path: &Path) -> Result<NpyFile<std::io::BufReader<std::fs::File>>> {
     let mut f = std::fs::File::open(path).with_context(|| format!("{}: cannot open", path.display()))?;
     let file_len = f.metadata().with_context(|| format!("{}: cannot open", path.display()))?.len();
-    let offset = data_offset(path, &mut f)?;
+    let offset = data_offset(path, &mut f, file_len)?;
     use std::io::Seek;
     f.rewind().with_context(|| format!("{}: cannot read", path.display()))?;
     let npy = NpyFile::new(std::io::BufReader::new(f)).with_context(|| format!("{}: not a valid .npy file", path.display()))?;

@@ -238,15 +238,14 @@ impl Outputs {
     }
 
     fn dest(&mut self, path: &Path) -> Result<&mut Dest> {
-        if !self.dests.iter().any(|d| d.path == path) {
+        // The first planned and unwritten (a character device such as
+        // /dev/null may be named by several outputs).
+        if !self.dests.iter().any(|d| d.path == path && !d.written) {
             // Not planned: check it alone now.
             let (kind, target, _) = classify("output", path)?;
             self.reserve(path, target, kind)?;
         }
-        let d = self.dests.iter_mut().find(|d| d.path == path).ok_or_else(|| anyhow!("{}: not planned", path.display()))?;
-        if d.written {
-            bail!("{}: written twice", path.display());
-        }
+        let d = self.dests.iter_mut().find(|d| d.path == path && !d.written).ok_or_else(|| anyhow!("{}: not planned", path.display()))?;
         d.written = true;
         Ok(d)
     }

@@ -78,9 +78,17 @@ impl Canvas {
     fn text_centered(&mut self, cx: i64, y: i64, s: i64, str: &str, c: Rgb) {
         self.text(cx - Self::text_width(str, s) / 2, y, s, str, c);
     }
+    /// Text kept inside the canvas (moved in, never clipped).
+    fn text_inside(&mut self, x: i64, y: i64, s: i64, str: &str, c: Rgb) {
+        let w = Self::text_width(str, s);
+        let x = x.min(self.w as i64 - w - 2).max(2);
+        let y = y.min(self.h as i64 - 8 * s - 2).max(2);
+        self.text(x, y, s, str, c);
+    }
     /// Fill a triangle (pixel centres inside, both windings); with a depth
-    /// buffer, keep the nearest (largest z).
-    fn triangle(&mut self, v: [[f64; 3]; 3], c: Rgb, depth: Option<&mut Vec<f64>>) {
+    /// buffer, keep the nearest (largest z). `hatch`: only diagonal
+    /// stripes, half the pixels, so that what lies under stays visible.
+    fn triangle(&mut self, v: [[f64; 3]; 3], c: Rgb, depth: Option<&mut Vec<f64>>, hatch: bool) {
         let (xs, ys) = (v.map(|p| p[0]), v.map(|p| p[1]));
         let x0 = xs.iter().cloned().fold(f64::INFINITY, f64::min).floor().max(0.0) as i64;
         let x1 = xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max).ceil().min(self.w as f64 - 1.0) as i64;
@@ -104,7 +112,7 @@ impl Canvas {
                 let (px, py) = (x as f64 + 0.5, y as f64 + 0.5);
                 let e = |a: [f64; 3], b: [f64; 3]| (b[0] - a[0]) * (py - a[1]) - (b[1] - a[1]) * (px - a[0]);
                 let (w0, w1, w2) = (e(v[1], v[2]) / area, e(v[2], v[0]) / area, e(v[0], v[1]) / area);
-                if w0 < 0.0 || w1 < 0.0 || w2 < 0.0 {
+                if w0 < 0.0 || w1 < 0.0 || w2 < 0.0 || (hatch && (x + y).rem_euclid(6) >= 3) {
                     continue;
                 }
                 covered = true;
@@ -257,10 +265,11 @@ fn aniso_legend(c: &mut Canvas, s: &AnisoScale) {
         c.rect(x, y, x + 1, y + 24, colormap(t));
     }
     c.frame(x0, y, x1, y + 24, BLACK);
-    for tk in ticks125(s.top) {
-        let x = x0 + ((x1 - x0) as f64 * s.t(tk)).round() as i64;
+    for (x, l) in tick_labels(&ticks125(s.top), |tk| x0 + ((x1 - x0) as f64 * s.t(tk)).round() as i64, 1) {
         c.rect(x, y + 24, x + 1, y + 30, BLACK);
-        c.text_centered(x, y + 34, 1, &label(tk), BLACK);
+        if let Some(l) = l {
+            c.text_centered(x, y + 34, 1, &l, BLACK);
+        }
     }
     c.text_centered((x0 + x1) / 2, y + 50, 2, "anisotropy sqrt(l0/l1), log scale", BLACK);
     c.rect(x1 + 20, y, x1 + 44, y + 24, DEGENERATE_COLOUR);
@@ -277,19 +286,51 @@ fn status_legend(c: &mut Canvas, f: &TriangleFacts) {
     ];
     for (i, (col, name, count)) in entries.into_iter().enumerate() {
         let (x, y) = (90 + 400 * (i as i64 % 2), 900 + 40 * (i as i64 / 2));
-        c.rect(x, y, x + 28, y + 28, col);
+        if col == MIRRORED_COLOUR {
+            c.triangle([[x as f64, y as f64, 0.0], [(x + 28) as f64, y as f64, 0.0], [x as f64, (y + 28) as f64, 0.0]], col, None, true);
+            c.triangle([[(x + 28) as f64, y as f64, 0.0], [(x + 28) as f64, (y + 28) as f64, 0.0], [x as f64, (y + 28) as f64, 0.0]], col, None, true);
+        } else {
+            c.rect(x, y, x + 28, y + 28, col);
+        }
         c.frame(x, y, x + 28, y + 28, BLACK);
         c.text(x + 40, y + 6, 2, &format!("{name} ({count})"), BLACK);
     }
+    // The classes are exclusive (so "mirrored" here leaves out tiny mirrored
+    // triangles that the text report counts): say so.
+    c.text_centered(W as i64 / 2, 976, 1, "one class per triangle, the first that applies: degenerate, tiny UV area,", GREY);
+    c.text_centered(W as i64 / 2, 988, 1, "mirrored (delta < 0; hatched, drawn over the others), ok", GREY);
+}
+
+/// Which of `ticks` (at `x_of(tick)`) get a label at text scale `s`: a
+/// label that would touch the one before it is left out (the tick stays).
+fn tick_labels(ticks: &[f64], x_of: impl Fn(f64) -> i64, s: i64) -> Vec<(i64, Option<String>)> {
+    let mut right = i64::MIN;
+    ticks
+        .iter()
+        .map(|&tk| {
+            let x = x_of(tk);
+            let l = label(tk);
+            let w = Canvas::text_width(&l, s);
+            if x - w / 2 > right.saturating_add(4 * s) {
+                right = x + w / 2;
+                (x, Some(l))
+            } else {
+                (x, None)
+            }
+        })
+        .collect()
 }
 
 /// The UV layout coloured per triangle, V up on the page (the texture
-/// image's orientation whatever the file's convention).
-fn uv_picture(name: &str, m: &Mesh, colour: &dyn Fn(usize) -> Rgb, v_down: bool, what: &str) -> Canvas {
+/// image's orientation whatever the file's convention). The view fits the
+/// UV bounds (aspect kept, the unit square drawn where it is in view);
+/// `mirrored` triangles are drawn last and hatched, so that an island
+/// mirrored onto its twin leaves both visible; `outlined` ones (degenerate,
+/// tiny) get their outline on top so they can be found.
+fn uv_picture(name: &str, m: &Mesh, colour: &dyn Fn(usize) -> Rgb, mirrored: &dyn Fn(usize) -> bool, outlined: &dyn Fn(usize) -> bool, v_down: bool, what: &str) -> Canvas {
     let mut c = Canvas::new(W, H);
     title(&mut c, name, what);
     let (l, top, size) = PLOT;
-    // Bounds: the uvs, and the unit square when they are near it.
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     for tri in &m.indices {
         for &i in tri {
@@ -304,42 +345,64 @@ fn uv_picture(name: &str, m: &Mesh, colour: &dyn Fn(usize) -> Rgb, v_down: bool,
         lo = [0.0; 2];
         hi = [1.0; 2];
     }
-    let unitish = lo[0] > -0.5 && lo[1] > -0.5 && hi[0] < 1.5 && hi[1] < 1.5;
-    if unitish {
-        lo = [lo[0].min(0.0), lo[1].min(0.0)];
-        hi = [hi[0].max(1.0), hi[1].max(1.0)];
-    }
-    let span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-30);
+    // A 2 % margin; the larger span fills the plot, the other is centred.
+    let span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-30) * 1.04;
+    let centre = [(lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0];
+    let (vlo, vhi) = ([centre[0] - span / 2.0, centre[1] - span / 2.0], [centre[0] + span / 2.0, centre[1] + span / 2.0]);
     let sc = size as f64 / span;
-    let map = |uv: [f32; 2]| -> [f64; 3] {
-        let x = l as f64 + (uv[0] as f64 - lo[0]) * sc;
-        // Page y grows downwards: V up puts v = lo at the bottom; V down
+    let map = |uv: [f64; 2]| -> [f64; 3] {
+        let x = l as f64 + (uv[0] - vlo[0]) * sc;
+        // Page y grows downwards: V up puts low v at the bottom; V down
         // (glTF) has v = 0 at the top of the image already.
-        let y = if v_down { top as f64 + (uv[1] as f64 - lo[1]) * sc } else { (top + size) as f64 - (uv[1] as f64 - lo[1]) * sc };
+        let y = if v_down { top as f64 + (uv[1] - vlo[1]) * sc } else { (top + size) as f64 - (uv[1] - vlo[1]) * sc };
         [x, y, 0.0]
     };
+    let uvf = |i: u32| m.uvs[i as usize].map(f64::from);
     c.rect(l, top, l + size, top + size, [248, 248, 248]);
-    for (t, tri) in m.indices.iter().enumerate() {
-        let v = tri.map(|i| map(m.uvs[i as usize]));
-        c.triangle(v, colour(t), None);
+    for pass in [false, true] {
+        for (t, tri) in m.indices.iter().enumerate() {
+            if mirrored(t) == pass {
+                c.triangle(tri.map(|i| map(uvf(i))), colour(t), None, pass);
+            }
+        }
     }
-    // Degenerate and tiny ones on top, as outlines, so they can be found.
-    if unitish {
-        let (a, b) = (map([0.0, 0.0]), map([1.0, 1.0]));
+    for (t, tri) in m.indices.iter().enumerate() {
+        if outlined(t) {
+            let v = tri.map(|i| map(uvf(i)));
+            for k in 0..3 {
+                c.line(v[k][0], v[k][1], v[(k + 1) % 3][0], v[(k + 1) % 3][1], colour(t));
+            }
+        }
+    }
+    // The unit square, clipped to the view, as a reference.
+    let clip = |x: f64, k: usize| x.clamp(vlo[k], vhi[k]);
+    if vlo[0] < 1.0 && vhi[0] > 0.0 && vlo[1] < 1.0 && vhi[1] > 0.0 {
+        let (a, b) = (map([clip(0.0, 0), clip(0.0, 1)]), map([clip(1.0, 0), clip(1.0, 1)]));
         c.frame(a[0].round() as i64, a[1].round() as i64, b[0].round() as i64, b[1].round() as i64, GREY);
     }
     c.frame(l, top, l + size, top + size, BLACK);
-    let corner = |c: &mut Canvas, uv: [f32; 2], dy: i64| {
+    // The bounds' corners, labelled inside the canvas.
+    let corner = |c: &mut Canvas, uv: [f64; 2], dy: i64| {
         let p = map(uv);
-        let s = format!("({},{})", label(uv[0] as f64), label(uv[1] as f64));
-        c.text(p[0] as i64 - 10, p[1] as i64 + dy, 1, &s, GREY);
+        let s = format!("({},{})", label_signed(uv[0]), label_signed(uv[1]));
+        c.text_inside(p[0] as i64 - 10, p[1] as i64 + dy, 1, &s, GREY);
     };
-    let (u0, v0, u1, v1) = (lo[0] as f32, lo[1] as f32, hi[0] as f32, hi[1] as f32);
     let below = if v_down { -12 } else { 6 };
-    corner(&mut c, [u0, v0], below);
-    corner(&mut c, [u1, v1], -below - 4);
-    c.text(l, top + size + 14, 1, &format!("s right, t {} (V {} as stored)", if v_down { "down" } else { "up" }, if v_down { "down" } else { "up" }), GREY);
+    corner(&mut c, lo, below);
+    corner(&mut c, hi, -below - 4);
+    c.text(l, top + size + 14, 1, &format!("s right, t {} (V {} as stored); grey square: [0,1]", if v_down { "down" } else { "up" }, if v_down { "down" } else { "up" }), GREY);
     c
+}
+
+/// [`label`] for any sign, 2 significant decimals below 10.
+fn label_signed(x: f64) -> String {
+    if x < 0.0 {
+        format!("-{}", label_signed(-x))
+    } else if x < 10.0 {
+        format!("{:.2}", x).trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        label(x)
+    }
 }
 
 /// Orthographic, z-buffered, flat-shaded view of the mesh (y up, seen from
@@ -391,7 +454,7 @@ fn mesh_picture(name: &str, m: &Mesh, colour: &dyn Fn(usize) -> Rgb, what: &str)
         let k = 0.35 + 0.65 * shade.max(0.0);
         let col = colour(t).map(|x| (x as f64 * k).round().min(255.0) as u8);
         let v = p.map(|q| [l as f64 + size as f64 / 2.0 + (q[0] - cx) * sc, top as f64 + size as f64 / 2.0 - (q[1] - cy) * sc, q[2]]);
-        c.triangle(v, col, Some(&mut depth));
+        c.triangle(v, col, Some(&mut depth), false);
     }
     c.frame(l, top, l + size, top + size, LIGHT);
     c.text(l, top + size + 14, 1, "orthographic view, y up, from front-right above; flat shaded", GREY);
@@ -428,10 +491,11 @@ fn histogram(name: &str, f: &TriangleFacts) -> Canvas {
     }
     c.line(x0 as f64, y1 as f64, x1 as f64, y1 as f64, BLACK);
     c.line(x0 as f64, y0 as f64, x0 as f64, y1 as f64, BLACK);
-    for tk in ticks125(top) {
-        let x = x0 + ((x1 - x0) as f64 * tk.ln() / lt).round() as i64;
+    for (x, l) in tick_labels(&ticks125(top), |tk| x0 + ((x1 - x0) as f64 * tk.ln() / lt).round() as i64, 2) {
         c.rect(x, y1, x + 1, y1 + 8, BLACK);
-        c.text_centered(x, y1 + 14, 2, &label(tk), BLACK);
+        if let Some(l) = l {
+            c.text_centered(x, y1 + 14, 2, &l, BLACK);
+        }
     }
     for j in 0..=4 {
         let v = ymax * j as f64 / 4.0;
@@ -443,13 +507,16 @@ fn histogram(name: &str, f: &TriangleFacts) -> Canvas {
         let s = label(v);
         c.text(x0 - 14 - Canvas::text_width(&s, 2), y - 8, 2, &s, BLACK);
     }
-    // Median and 95th percentile markers.
-    for (q, v, col) in [("median", p[4], [20, 20, 20]), ("p95", p[6], [200, 30, 30])] {
+    // Median and 95th percentile markers; none without an ok triangle.
+    if n == 0 {
+        c.text_centered((x0 + x1) / 2, (y0 + y1) / 2, 2, "no ok triangle: median n/a", DEGENERATE_COLOUR);
+    }
+    for (q, v, col) in [("median", p[4], [20, 20, 20]), ("p95", p[6], [200, 30, 30])].into_iter().filter(|_| n > 0) {
         let x = x0 as f64 + (x1 - x0) as f64 * v.max(1.0).ln() / lt;
         for y in (y0..y1).step_by(6) {
             c.line(x, y as f64, x, (y + 3) as f64, col);
         }
-        c.text(x as i64 + 4, y0 + if q == "p95" { 20 } else { 2 }, 1, &format!("{q} {v:.2}"), col);
+        c.text_inside(x as i64 + 4, y0 + if q == "p95" { 20 } else { 2 }, 1, &format!("{q} {v:.2}"), col);
     }
     c.text_centered((x0 + x1) / 2, y1 + 44, 2, "anisotropy sqrt(l0/l1), log scale", BLACK);
     c.text(16, y0 - 24, 2, "triangles", BLACK);
@@ -468,12 +535,14 @@ pub fn all(out: &mut Outputs, paths: &[PathBuf], source: &Path, m: &Mesh, f: &Tr
     let scale = AnisoScale::of(f);
     let aniso = |t: usize| aniso_colour(f, &scale, t);
     let status = |t: usize| status_colour(f, t);
+    let mirrored = |t: usize| status_colour(f, t) == MIRRORED_COLOUR;
+    let outlined = |t: usize| matches!(status_colour(f, t), DEGENERATE_COLOUR | NEAR_DEGENERATE_COLOUR);
     let mut pics: Vec<Canvas> = Vec::new();
     pics.push(histogram(&name, f));
-    let mut c = uv_picture(&name, m, &aniso, v_down, "UV layout by anisotropy");
+    let mut c = uv_picture(&name, m, &aniso, &mirrored, &outlined, v_down, "UV layout by anisotropy (mirrored hatched)");
     aniso_legend(&mut c, &scale);
     pics.push(c);
-    let mut c = uv_picture(&name, m, &status, v_down, "UV layout by status");
+    let mut c = uv_picture(&name, m, &status, &mirrored, &outlined, v_down, "UV layout by status");
     status_legend(&mut c, f);
     pics.push(c);
     let mut c = mesh_picture(&name, m, &aniso, "mesh by anisotropy");

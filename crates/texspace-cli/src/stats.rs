@@ -123,11 +123,13 @@ pub fn report(path: &std::path::Path, loaded: &LoadedMesh, f: &TriangleFacts, ar
     let mirrored = counts.mirrored;
     let isotropic = ok.iter().filter(|x| x.isotropic).count();
     let frac = |n: usize, d: usize| if d == 0 { 0.0 } else { n as f64 / d as f64 };
+    // No ok triangle: every percentile is null ("n/a"), not 0.
     let pct = |mut v: Vec<f64>| {
+        let empty = v.is_empty();
         let p = percentiles(&mut v);
         let mut o = serde_json::Map::new();
         for (q, x) in PERCENTILES.iter().zip(p) {
-            o.insert(format!("p{}", *q as u32), json!(x));
+            o.insert(format!("p{}", *q as u32), if empty { Value::Null } else { json!(x) });
         }
         Value::Object(o)
     };
@@ -172,6 +174,9 @@ pub fn report(path: &std::path::Path, loaded: &LoadedMesh, f: &TriangleFacts, ar
 }
 
 fn fmt_pct(v: &Value) -> String {
+    if v["p50"].is_null() {
+        return "n/a (no ok triangle)".into();
+    }
     PERCENTILES
         .iter()
         .map(|q| format!("p{}={:.4}", *q as u32, v[format!("p{}", *q as u32)].as_f64().unwrap_or(0.0)))
