@@ -8,6 +8,8 @@ mod demo;
 mod frames;
 mod mesh_frames;
 mod npy;
+#[cfg(test)]
+mod npy_fuzz;
 mod plot;
 mod procedural;
 mod ptm_cmd;

@@ -3,9 +3,17 @@
 //! Err) without panicking, and every Ok mesh must satisfy `Mesh::validate`.
 //! Runs for about 3 s (set `TEXSPACE_FUZZ_SECS` for longer runs and
 //! `TEXSPACE_FUZZ_SEED` to vary the seed).
+//!
+//! Then one seeded run per reader (`fuzz_obj`, `fuzz_ply`, `fuzz_gltf`):
+//! `TEXSPACE_FUZZ_ITERS` mutated inputs each (default 2,000, a second or
+//! two), every one within a time limit (no hang) and a heap budget of a
+//! small multiple of its size (no unbounded allocation; measured by a
+//! counting allocator on the reading thread).
 
 mod common;
 
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::time::{Duration, Instant};
 
@@ -202,4 +210,114 @@ fn readers_never_panic_on_mutated_input() {
         corpus.len()
     );
     assert!(runs > 0);
+}
+
+/// Counts this thread's live heap bytes and their peak.
+struct Counting;
+
+thread_local! {
+    static LIVE: Cell<isize> = const { Cell::new(0) };
+    static PEAK: Cell<isize> = const { Cell::new(0) };
+}
+
+fn note(delta: isize) {
+    let _ = LIVE.try_with(|c| {
+        c.set(c.get() + delta);
+        let _ = PEAK.try_with(|p| p.set(p.get().max(c.get())));
+    });
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        note(l.size() as isize);
+        System.alloc(l)
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        note(-(l.size() as isize));
+        System.dealloc(p, l)
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, new: usize) -> *mut u8 {
+        note(new as isize - l.size() as isize);
+        System.realloc(p, l, new)
+    }
+}
+
+#[global_allocator]
+static A: Counting = Counting;
+
+fn iters() -> usize {
+    std::env::var("TEXSPACE_FUZZ_ITERS").ok().and_then(|s| s.parse().ok()).unwrap_or(2_000)
+}
+
+/// `iters()` seeded mutations of `corpus` fed to `read`: no panic, a clean
+/// result within 2 s, a peak heap of at most 64 bytes per input byte plus
+/// 4 MiB, a valid mesh when Ok.
+fn fuzz_one(name: &str, corpus: &[Vec<u8>], read: &dyn Fn(&[u8]) -> Result<texspace_mesh::Mesh, texspace_mesh::MeshError>) {
+    let seed: u64 = std::env::var("TEXSPACE_FUZZ_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(0x7e57_5eed);
+    let mut rng = Rng(seed ^ name.len() as u64 ^ 0x9e37_79b9_7f4a_7c15);
+    let n = iters();
+    for run in 0..n {
+        let input = if rng.below(10) == 0 {
+            let k = rng.below(1024);
+            (0..k).map(|_| rng.next() as u8).collect()
+        } else {
+            let pick = rng.below(corpus.len());
+            mutate(&mut rng, &corpus[pick])
+        };
+        let base = LIVE.with(|c| c.get());
+        PEAK.with(|p| p.set(base));
+        let start = Instant::now();
+        let r = catch_unwind(AssertUnwindSafe(|| read(&input).map(|m| m.validate("fuzz").map_err(|e| e.to_string()))));
+        let took = start.elapsed();
+        let peak = (PEAK.with(|p| p.get()) - base).max(0) as usize;
+        let fail = |why: String| {
+            let dump = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("fuzz-{name}-failure.bin"));
+            let _ = std::fs::write(&dump, &input);
+            panic!("{name}, run {run}: {why} (input saved to {})", dump.display());
+        };
+        match r {
+            Err(_) => fail("panicked".into()),
+            Ok(Ok(Err(e))) => fail(format!("invalid mesh: {e}")),
+            _ => {}
+        }
+        if took > Duration::from_secs(2) {
+            fail(format!("took {took:?}"));
+        }
+        if peak > 64 * input.len() + (4 << 20) {
+            fail(format!("{peak} bytes of heap for {} bytes of input", input.len()));
+        }
+    }
+    eprintln!("fuzz {name}: {n} inputs");
+}
+
+fn corpus_of(kind: &str) -> Vec<Vec<u8>> {
+    corpus()
+        .into_iter()
+        .filter(|c| match kind {
+            "obj" => c.starts_with(b"v ") || c.starts_with(b"#") || c.starts_with(b"mtllib"),
+            "ply" => c.starts_with(b"ply"),
+            _ => c.starts_with(b"glTF") || c.starts_with(b"{"),
+        })
+        .collect()
+}
+
+#[test]
+fn fuzz_obj() {
+    let c = corpus_of("obj");
+    assert!(!c.is_empty());
+    fuzz_one("obj", &c, &|b| read_obj(b, "fuzz.obj", &ReadOptions::default()));
+}
+
+#[test]
+fn fuzz_ply() {
+    let c = corpus_of("ply");
+    assert_eq!(c.len(), 2);
+    fuzz_one("ply", &c, &|b| read_ply(b, "fuzz.ply", &ReadOptions::default()));
+}
+
+#[test]
+fn fuzz_gltf() {
+    let c = corpus_of("gltf");
+    assert!(c.len() >= 2);
+    fuzz_one("gltf", &c, &|b| read_gltf(b, None, "fuzz.gltf", &ReadOptions { world: true, ..Default::default() }));
 }
