@@ -556,3 +556,40 @@ pub fn all(out: &mut Outputs, paths: &[PathBuf], source: &Path, m: &Mesh, f: &Tr
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Wide histograms (anisotropy up to 10⁶): no two labels touch, the
+    /// first tick keeps its label, every tick keeps its mark.
+    #[test]
+    fn tick_labels_never_overlap() {
+        for top in [2.0, 10.0, 1e3, 1e6, 1e9] {
+            for s in [1, 2] {
+                let ticks = ticks125(top);
+                let lt = f64::ln(top);
+                let placed = tick_labels(&ticks, |tk| 110 + (750.0 * tk.ln() / lt).round() as i64, s);
+                assert_eq!(placed.len(), ticks.len());
+                assert!(placed[0].1.is_some());
+                let spans: Vec<(i64, i64)> = placed
+                    .iter()
+                    .filter_map(|(x, l)| l.as_ref().map(|l| (x - Canvas::text_width(l, s) / 2, x + Canvas::text_width(l, s) / 2)))
+                    .collect();
+                for w in spans.windows(2) {
+                    assert!(w[1].0 > w[0].1, "top {top} scale {s}: labels {w:?} overlap");
+                }
+            }
+        }
+    }
+
+    /// Text near an edge is moved in, never clipped.
+    #[test]
+    fn text_inside_stays_on_the_canvas() {
+        let mut c = Canvas::new(100, 40);
+        c.text_inside(90, 35, 1, "(12.5,0.99)", BLACK);
+        let cols: Vec<usize> = (0..c.w).filter(|&x| (0..c.h).any(|y| c.px[y * c.w + x] == BLACK)).collect();
+        assert!(cols.len() > 40, "most of the label is drawn");
+        assert!(*cols.last().unwrap() < c.w - 1 && cols[0] > 0);
+    }
+}

@@ -11,9 +11,8 @@
 //! counting allocator on the reading thread).
 
 mod common;
+mod heap;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::time::{Duration, Instant};
 
@@ -212,39 +211,6 @@ fn readers_never_panic_on_mutated_input() {
     assert!(runs > 0);
 }
 
-/// Counts this thread's live heap bytes and their peak.
-struct Counting;
-
-thread_local! {
-    static LIVE: Cell<isize> = const { Cell::new(0) };
-    static PEAK: Cell<isize> = const { Cell::new(0) };
-}
-
-fn note(delta: isize) {
-    let _ = LIVE.try_with(|c| {
-        c.set(c.get() + delta);
-        let _ = PEAK.try_with(|p| p.set(p.get().max(c.get())));
-    });
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        note(l.size() as isize);
-        System.alloc(l)
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        note(-(l.size() as isize));
-        System.dealloc(p, l)
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, new: usize) -> *mut u8 {
-        note(new as isize - l.size() as isize);
-        System.realloc(p, l, new)
-    }
-}
-
-#[global_allocator]
-static A: Counting = Counting;
-
 fn iters() -> usize {
     std::env::var("TEXSPACE_FUZZ_ITERS").ok().and_then(|s| s.parse().ok()).unwrap_or(2_000)
 }
@@ -264,12 +230,9 @@ fn fuzz_one(name: &str, corpus: &[Vec<u8>], read: &dyn Fn(&[u8]) -> Result<texsp
             let pick = rng.below(corpus.len());
             mutate(&mut rng, &corpus[pick])
         };
-        let base = LIVE.with(|c| c.get());
-        PEAK.with(|p| p.set(base));
         let start = Instant::now();
-        let r = catch_unwind(AssertUnwindSafe(|| read(&input).map(|m| m.validate("fuzz").map_err(|e| e.to_string()))));
+        let (r, peak) = heap::peak_during(|| catch_unwind(AssertUnwindSafe(|| read(&input).map(|m| m.validate("fuzz").map_err(|e| e.to_string())))));
         let took = start.elapsed();
-        let peak = (PEAK.with(|p| p.get()) - base).max(0) as usize;
         let fail = |why: String| {
             let dump = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("fuzz-{name}-failure.bin"));
             let _ = std::fs::write(&dump, &input);

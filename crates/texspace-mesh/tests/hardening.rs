@@ -3,50 +3,10 @@
 //! never size an allocation beyond the bytes present, and file text in
 //! messages is escaped and cut. The hostile files are made here.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+mod heap;
 
+use heap::peak_during;
 use texspace_mesh::{read_obj, read_ply, MeshError, ReadOptions};
-
-/// Counts this thread's live heap bytes and their peak.
-struct Counting;
-
-thread_local! {
-    static LIVE: Cell<isize> = const { Cell::new(0) };
-    static PEAK: Cell<isize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        let _ = LIVE.try_with(|c| {
-            c.set(c.get() + l.size() as isize);
-            let _ = PEAK.try_with(|p| p.set(p.get().max(c.get())));
-        });
-        System.alloc(l)
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        let _ = LIVE.try_with(|c| c.set(c.get() - l.size() as isize));
-        System.dealloc(p, l)
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, new: usize) -> *mut u8 {
-        let _ = LIVE.try_with(|c| {
-            c.set(c.get() + new as isize - l.size() as isize);
-            let _ = PEAK.try_with(|q| q.set(q.get().max(c.get())));
-        });
-        System.realloc(p, l, new)
-    }
-}
-
-#[global_allocator]
-static A: Counting = Counting;
-
-/// Peak heap bytes (above the start) while `f` runs, on this thread.
-fn peak_during<R>(f: impl FnOnce() -> R) -> (R, usize) {
-    let base = LIVE.with(|c| c.get());
-    PEAK.with(|p| p.set(base));
-    let r = f();
-    (r, (PEAK.with(|p| p.get()) - base).max(0) as usize)
-}
 
 fn opts() -> ReadOptions<'static> {
     ReadOptions::default()
