@@ -73,8 +73,12 @@ fn dev_null_stays_a_device() {
     let d = tempfile::tempdir().unwrap();
     let (p, uv) = soup(d.path(), 10);
     let o = frames(&p, &uv).args(["--out", "/dev/null", "--status", "/dev/null"]).output().unwrap();
+    if !is_char_device(Path::new("/dev/null")) {
+        // The old code replaced it (as root): put the device back first.
+        let _ = Command::new("sh").args(["-c", "rm -f /dev/null && mknod -m 666 /dev/null c 1 3"]).status();
+        panic!("/dev/null was replaced by a regular file (restored: {})", is_char_device(Path::new("/dev/null")));
+    }
     assert!(o.status.success(), "{}", err(&o));
-    assert!(is_char_device(Path::new("/dev/null")), "/dev/null is no longer a character device");
     assert_eq!(names(d.path()), ["p.npy", "uv.npy"]);
 }
 
@@ -91,7 +95,14 @@ fn fifo_is_written_into() {
     let f2 = fifo.clone();
     let reader = std::thread::spawn(move || std::fs::read(&f2).unwrap());
     let o = frames(&p, &uv).arg("--out").arg(&fifo).output().unwrap();
-    assert!(o.status.success(), "{}", err(&o));
+    // Replaced by a regular file (the old code): the reader waits on the
+    // old FIFO forever; fail without joining it.
+    assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo(), "the FIFO was replaced: {}", err(&o));
+    if !o.status.success() {
+        // Release the reader, then fail.
+        drop(std::fs::OpenOptions::new().write(true).open(&fifo));
+        panic!("{}", err(&o));
+    }
     let bytes = reader.join().unwrap();
     let npy = npyz::NpyFile::new(&bytes[..]).unwrap();
     assert_eq!(npy.shape(), &[10, 3, 3]);
@@ -120,16 +131,20 @@ fn outputs_never_overwrite_inputs_or_each_other() {
     assert_eq!(names(d.path()), ["link.npy", "p.npy", "uv.npy"]);
 }
 
-/// `relight --out t.ptm --texture t.ptm` is refused and the texture kept.
+/// `relight --out t.ptm --texture t.ptm` is refused before rendering and
+/// the texture kept (the old code rendered, then wrote the PNG over it).
 #[test]
 fn relight_refuses_to_overwrite_its_texture() {
     let d = tempfile::tempdir().unwrap();
+    let lp = photo_set(d.path());
     let t = d.path().join("t.ptm");
-    std::fs::write(&t, b"PTM_1.2\nnot really\n").unwrap();
-    let o = bin().args(["relight", "quad", "--texture"]).arg(&t).arg("--out").arg(&t).output().unwrap();
-    assert!(!o.status.success());
+    let o = bin().args(["ptm", "fit"]).arg(&lp).arg("--out").arg(&t).output().unwrap();
+    assert!(o.status.success(), "{}", err(&o));
+    let before = std::fs::read(&t).unwrap();
+    let o = bin().args(["relight", "quad", "--samples", "1", "--size", "8x6", "--texture"]).arg(&t).arg("--out").arg(&t).output().unwrap();
+    assert!(!o.status.success(), "accepted");
     assert!(err(&o).contains("also an input"), "{}", err(&o));
-    assert_eq!(std::fs::read(&t).unwrap(), b"PTM_1.2\nnot really\n");
+    assert_eq!(std::fs::read(&t).unwrap(), before);
 }
 
 /// Several outputs, one of which cannot be written (a folder, a missing
