@@ -451,10 +451,12 @@ fn bench_mesh(m: &BenchMesh, args: &BenchArgs, all: usize, runs: usize, report: 
     let tx1 = rows.iter().find(|r| r.threads == 1).map(|r| r.ns).unwrap_or(f64::NAN);
     if let Some(dir) = &args.peers {
         let file = std::env::temp_dir().join(format!("texspace-bench-{}-{}.bin", std::process::id(), t));
+        // A scratch file for the peers: removed on SIGINT/SIGTERM too.
+        let scratch = crate::output::Scratch::new(file.clone());
         write_mesh_file(m, &file)?;
         let mut notes = Vec::new();
         let p = peers(dir, &file, if args.tiny { 1 } else { args.peer_runs }, &mut notes);
-        let _ = std::fs::remove_file(&file);
+        drop(scratch);
         writeln!(report, "\nSingle thread against texspace frames ({} ns/triangle, 1 thread, auto):\n", fmt_ns(tx1))?;
         writeln!(report, "| peer | ns/triangle | peer ÷ texspace |")?;
         writeln!(report, "|---|---:|---:|")?;

@@ -66,6 +66,24 @@ pub fn install_signal_cleanup() {
     }
 }
 
+/// A scratch file of the command's own (not an output): registered so that
+/// SIGINT/SIGTERM removes it, and removed when dropped.
+pub struct Scratch(PathBuf);
+
+impl Scratch {
+    pub fn new(path: PathBuf) -> Scratch {
+        live().push(path.clone());
+        Scratch(path)
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
+        forget(&self.0);
+    }
+}
+
 /// Print to stdout; a closed stdout (EPIPE) silences every later print.
 pub fn print_out(args: std::fmt::Arguments) {
     if STDOUT_CLOSED.load(Ordering::Relaxed) {
@@ -251,7 +269,9 @@ impl Outputs {
     }
 
     /// Stage the output `path` through a writer on its temporary file.
-    pub fn write_with(&mut self, path: &Path, f: impl FnOnce(&mut dyn Write) -> Result<()>) -> Result<()> {
+    /// (A concrete buffered writer, not `dyn Write`: `.npy` output writes
+    /// element by element.)
+    pub fn write_with(&mut self, path: &Path, f: impl FnOnce(&mut BufWriter<std::fs::File>) -> Result<()>) -> Result<()> {
         let d = self.dest(path)?;
         let file = std::fs::OpenOptions::new().write(true).truncate(true).open(&d.tmp).with_context(|| format!("{}: cannot write", d.path.display()))?;
         let mut w = BufWriter::new(file);
