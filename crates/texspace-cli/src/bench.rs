@@ -451,10 +451,12 @@ fn bench_mesh(m: &BenchMesh, args: &BenchArgs, all: usize, runs: usize, report: 
     let tx1 = rows.iter().find(|r| r.threads == 1).map(|r| r.ns).unwrap_or(f64::NAN);
     if let Some(dir) = &args.peers {
         let file = std::env::temp_dir().join(format!("texspace-bench-{}-{}.bin", std::process::id(), t));
+        // A scratch file for the peers: removed on SIGINT/SIGTERM too.
+        let scratch = crate::output::Scratch::new(file.clone());
         write_mesh_file(m, &file)?;
         let mut notes = Vec::new();
         let p = peers(dir, &file, if args.tiny { 1 } else { args.peer_runs }, &mut notes);
-        let _ = std::fs::remove_file(&file);
+        drop(scratch);
         writeln!(report, "\nSingle thread against texspace frames ({} ns/triangle, 1 thread, auto):\n", fmt_ns(tx1))?;
         writeln!(report, "| peer | ns/triangle | peer ÷ texspace |")?;
         writeln!(report, "|---|---:|---:|")?;
@@ -470,6 +472,8 @@ fn bench_mesh(m: &BenchMesh, args: &BenchArgs, all: usize, runs: usize, report: 
 
 /// `texspace bench`.
 pub fn run(args: &BenchArgs) -> Result<()> {
+    let ins: Vec<&Path> = args.mesh.iter().map(|p| p.as_path()).collect();
+    let planned = args.out.as_deref().map(|o| crate::output::Outputs::plan(&[("--out", o)], &ins)).transpose()?;
     let all = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
     let runs = if args.tiny { 2 } else { args.runs.max(1) };
     let mut meshes = Vec::new();
@@ -515,9 +519,10 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     for m in &meshes {
         bench_mesh(m, args, all, runs, &mut report)?;
     }
-    print!("{report}");
-    if let Some(o) = &args.out {
-        std::fs::write(o, &report).with_context(|| format!("writing {}", o.display()))?;
+    out!("{report}");
+    if let Some(mut w) = planned {
+        w.bytes(args.out.as_deref().unwrap_or(Path::new("")), report.as_bytes())?;
+        w.commit()?;
     }
     Ok(())
 }

@@ -1,7 +1,8 @@
 //! `texspace frames`: per-triangle matrices (and light directions) from
 //! `.npy` arrays.
 
-use crate::npy::{self, FloatArray, Outputs};
+use crate::npy::{self, FloatArray};
+use crate::output::Outputs;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use std::path::PathBuf;
@@ -22,7 +23,7 @@ pub enum Precision {
 pub struct FrameArgs {
     /// Normal-scale rule: estimate, lower, upper, arithmetic, geometric,
     /// harmonic, isotropic, or a fixed positive number.
-    #[arg(long, default_value = "estimate", value_parser = parse_rule)]
+    #[arg(long, default_value = "estimate", value_parser = parse_rule, allow_hyphen_values = true)]
     pub rule: NormalScale,
     /// Multiplier on the rule's b/a (bump depth control).
     #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
@@ -36,7 +37,18 @@ pub struct FrameArgs {
     pub threads: Option<usize>,
 }
 
-fn parse_rule(s: &str) -> Result<NormalScale, String> {
+/// A rule name or a fixed b/a. A fixed b/a is a length (world units per
+/// unit of texture coordinate, the third row's (b/a)·n̂): zero, negative
+/// (which would turn the normal inwards) or non-finite is refused with
+/// that reason.
+pub fn parse_rule(s: &str) -> Result<NormalScale, String> {
+    if let Ok(k) = s.trim().parse::<f64>() {
+        if !(k.is_finite() && k > 0.0) {
+            return Err(format!(
+                "{k}: a fixed normal scale b/a is a length (world units per unit of texture coordinate) and must be a positive finite number; a negative one would point the normal into the surface"
+            ));
+        }
+    }
     s.parse().map_err(|e: texspace::ParseRuleError| e.to_string())
 }
 
@@ -141,12 +153,19 @@ pub struct FramesArgs {
     pub out_lights: Option<PathBuf>,
 }
 
-/// Print a one-line summary of a batch.
-pub fn describe(s: &Summary) -> String {
-    format!(
-        "{} triangles: {} ok, {} degenerate positions, {} degenerate uvs, {} non-finite, {} out of range; {} mirrored",
-        s.triangles, s.ok, s.degenerate_positions, s.degenerate_uvs, s.non_finite, s.out_of_range, s.mirrored
-    )
+/// The one-line summary of a batch ([`crate::counts`]: exclusive parts,
+/// the precision they were decided in).
+pub fn describe(s: &Summary, precision: &str) -> String {
+    crate::counts::Counts::from_summary(s).line(precision)
+}
+
+impl Precision {
+    pub fn name(self) -> &'static str {
+        match self {
+            Precision::F32 => "f32",
+            Precision::F64 => "f64",
+        }
+    }
 }
 
 fn flat3<S: Copy>(v: &[S]) -> &[[S; 3]] {
@@ -173,6 +192,7 @@ struct Inputs {
 fn run_typed<S: Real + npyz::AutoSerialize>(
     args: &FramesArgs,
     inp: &Inputs,
+    outputs: &mut Outputs,
     conv: impl Fn(&FloatArray) -> Vec<S>,
 ) -> Result<Summary> {
     let opts = args.frame.batch_options()?;
@@ -181,9 +201,8 @@ fn run_typed<S: Real + npyz::AutoSerialize>(
     let mesh = MeshView { positions: flat3(&pos), uvs: flat2(&uv), indices: inp.indices.as_deref() };
     let t = mesh.triangle_count().map_err(|e| anyhow::anyhow!("{}: {e}", inp.source.display()))?;
     if args.per == Some(Per::Vertex) {
-        return run_vertex(args, inp, &mesh, &conv);
+        return run_vertex(args, inp, &mesh, &conv, outputs);
     }
-    let mut outputs = Outputs::default();
     let mut summary = None;
     if args.out.is_some() || args.status.is_some() || args.lights.is_none() {
         let mut m = vec![[[S::from_f64(0.0); 3]; 3]; t];
@@ -210,7 +229,6 @@ fn run_typed<S: Real + npyz::AutoSerialize>(
         let flat: Vec<S> = out.iter().flatten().copied().collect();
         outputs.npy(op, &[t as u64, n as u64, 3], &flat)?;
     }
-    outputs.commit()?;
     Ok(summary.unwrap_or_default())
 }
 
@@ -219,12 +237,12 @@ fn run_vertex<S: Real + npyz::AutoSerialize>(
     inp: &Inputs,
     mesh: &MeshView<S>,
     conv: &impl Fn(&FloatArray) -> Vec<S>,
+    outputs: &mut Outputs,
 ) -> Result<Summary> {
     let opts = args.frame.batch_options()?;
     let (vf, summary) = vertex::vertex_frames(mesh, inp.position_ids.as_deref(), &opts)
         .map_err(|e| anyhow::anyhow!("{}: {e}", inp.source.display()))?;
     let v = vf.len() as u64;
-    let mut outputs = Outputs::default();
     if let Some(p) = &args.out {
         let flat: Vec<S> = (0..vf.len()).flat_map(|k| vf.matrix(k)).flatten().collect();
         outputs.npy(p, &[v, 3, 3], &flat)?;
@@ -252,7 +270,6 @@ fn run_vertex<S: Real + npyz::AutoSerialize>(
         let flat: Vec<S> = out.iter().flatten().copied().collect();
         outputs.npy(op, &[v, n as u64, 3], &flat)?;
     }
-    outputs.commit()?;
     eprintln!("{}", describe_vertices(mesh.positions.len(), &vf));
     Ok(summary)
 }
@@ -316,7 +333,7 @@ fn to_array(path: &std::path::Path, flat: Vec<f32>, cols: usize) -> FloatArray {
 }
 
 /// `texspace frames MESH --out F.glb|F.gltf`.
-fn run_gltf(args: &FramesArgs, path: &std::path::Path, out: &std::path::Path) -> Result<()> {
+fn run_gltf(args: &FramesArgs, path: &std::path::Path, out: &std::path::Path, mut outputs: Outputs) -> Result<()> {
     use crate::gltf_tangents::{self, Tangent};
     let opts = args.frame.batch_options()?;
     let gltf_in = mesh_frames::is_gltf_path(path).is_some() || std::fs::read(path).is_ok_and(|b| b.starts_with(b"glTF"));
@@ -330,7 +347,8 @@ fn run_gltf(args: &FramesArgs, path: &std::path::Path, out: &std::path::Path) ->
                 bail!("{flag}: glTF input written as glTF keeps its own vertices (split only where tangents differ); per-vertex arrays go with `--per vertex --out F.npy`");
             }
         }
-        return gltf_tangents::run(path, out, args.tangent, &opts);
+        gltf_tangents::run(path, out, args.tangent, &opts, &mut outputs)?;
+        return outputs.commit();
     }
     let mut loaded = mesh_frames::load(path, args.flip_v, args.world)?;
     if !loaded.v_down() {
@@ -348,9 +366,12 @@ fn run_gltf(args: &FramesArgs, path: &std::path::Path, out: &std::path::Path) ->
         let (m, fallback) = gltf_tangents::mikktspace_mesh(&loaded.mesh);
         let extra = texspace_mesh::ExtraAttributes::default();
         let sp = mesh_frames::spinner(format!("writing {}", out.display()));
-        let r = texspace_mesh::write_gltf_with_material(out, &m, &extra, material.as_ref());
+        let r = texspace_mesh::gltf_bytes_with_material(out, &m, &extra, material.as_ref())
+            .map_err(|e| anyhow::anyhow!("{}: {e}", out.display()))
+            .and_then(|b| outputs.bytes(out, &b));
         sp.finish_and_clear();
         r?;
+        outputs.commit()?;
         eprintln!(
             "{}: MikkTSpace TANGENT for {} triangles, {} input vertices -> {} output vertices{}",
             out.display(),
@@ -362,7 +383,6 @@ fn run_gltf(args: &FramesArgs, path: &std::path::Path, out: &std::path::Path) ->
         return Ok(());
     }
     let g = mesh_frames::gltf_output(&loaded.mesh, &opts).with_context(|| format!("{}", path.display()))?;
-    let mut outputs = Outputs::default();
     if let Some(p) = &args.status {
         outputs.npy(p, &[g.frames.len() as u64], &g.frames.status.iter().map(|s| s.0).collect::<Vec<u8>>())?;
     }
@@ -376,9 +396,17 @@ fn run_gltf(args: &FramesArgs, path: &std::path::Path, out: &std::path::Path) ->
     if let Some(p) = &args.signs {
         outputs.npy(p, &[g.frames.len() as u64], &g.frames.sign)?;
     }
-    mesh_frames::write_gltf(out, &g, material.as_ref())?;
+    mesh_frames::write_gltf(out, &g, material.as_ref(), &mut outputs)?;
     outputs.commit()?;
-    eprintln!("{}", describe(&g.summary));
+    eprintln!("{}", describe(&g.summary, "f32"));
+    if !loaded.v_down() {
+        let c = crate::counts::Counts::from_summary(&g.summary);
+        eprintln!(
+            "note: these counts are of the texture coordinates converted to glTF's V down (v -> 1 - v), the ones written; in {}'s own V-up coordinates (as `texspace stats` and .npy output count them) {} are mirrored",
+            path.display(),
+            c.ok - c.mirrored
+        );
+    }
     eprintln!("{}", describe_vertices(loaded.mesh.vertex_count(), &g.frames));
     Ok(())
 }
@@ -387,9 +415,10 @@ fn run_gltf(args: &FramesArgs, path: &std::path::Path, out: &std::path::Path) ->
 pub fn run(args: &FramesArgs) -> Result<()> {
     let per = check_outputs(args)?;
     let _ = per;
+    let outputs = plan_outputs(args)?;
     if let Some(mp) = &args.mesh {
         if let Some(out) = args.out.as_deref().filter(|o| mesh_frames::is_gltf_path(o).is_some()) {
-            return run_gltf(args, mp, out);
+            return run_gltf(args, mp, out, outputs);
         }
         let loaded = mesh_frames::load(mp, args.flip_v, args.world)?;
         let m = loaded.mesh;
@@ -405,7 +434,7 @@ pub fn run(args: &FramesArgs) -> Result<()> {
             position_ids: Some(m.position_ids),
             lights,
         };
-        return finish(args, inp);
+        return finish(args, inp, outputs);
     }
     let (Some(ppath), Some(uvpath)) = (&args.positions, &args.uvs) else {
         bail!("give a mesh file, or --positions and --uvs");
@@ -442,16 +471,35 @@ pub fn run(args: &FramesArgs) -> Result<()> {
         eprintln!("note: no --out, --status or --out-lights given; computing and reporting only");
     }
     let inp = Inputs { source: ppath.clone(), positions, uvs, indices, position_ids: None, lights };
-    finish(args, inp)
+    finish(args, inp, outputs)
 }
 
-fn finish(args: &FramesArgs, inp: Inputs) -> Result<()> {
+/// Every output checked against the others and the inputs before anything
+/// is read.
+fn plan_outputs(args: &FramesArgs) -> Result<Outputs> {
+    let outs: Vec<(&str, &std::path::Path)> = [
+        ("--out", &args.out),
+        ("--status", &args.status),
+        ("--remap", &args.remap),
+        ("--indices-out", &args.indices_out),
+        ("--signs", &args.signs),
+        ("--out-lights", &args.out_lights),
+    ]
+    .into_iter()
+    .filter_map(|(f, p)| p.as_deref().map(|p| (f, p)))
+    .collect();
+    let ins: Vec<&std::path::Path> = [&args.mesh, &args.positions, &args.uvs, &args.indices, &args.lights].into_iter().filter_map(|p| p.as_deref()).collect();
+    Outputs::plan(&outs, &ins)
+}
+
+fn finish(args: &FramesArgs, inp: Inputs, mut outputs: Outputs) -> Result<()> {
     let precision = args.precision.unwrap_or(if inp.positions.is_f64() { Precision::F64 } else { Precision::F32 });
     let summary = match precision {
-        Precision::F32 => run_typed::<f32>(args, &inp, FloatArray::to_f32),
-        Precision::F64 => run_typed::<f64>(args, &inp, FloatArray::to_f64),
+        Precision::F32 => run_typed::<f32>(args, &inp, &mut outputs, FloatArray::to_f32),
+        Precision::F64 => run_typed::<f64>(args, &inp, &mut outputs, FloatArray::to_f64),
     }
     .context("texspace frames")?;
-    eprintln!("{}", describe(&summary));
+    outputs.commit()?;
+    eprintln!("{}", describe(&summary, precision.name()));
     Ok(())
 }

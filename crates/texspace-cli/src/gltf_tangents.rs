@@ -93,7 +93,7 @@ fn plan(doc: &GltfDoc, info: &texspace_mesh::PrimitiveInfo, tangent: Tangent, op
 }
 
 /// Writes `input` (a glTF) to `out` with tangents added; notes on stderr.
-pub fn run(input: &Path, out: &Path, tangent: Tangent, opts: &BatchOptions) -> Result<()> {
+pub fn run(input: &Path, out: &Path, tangent: Tangent, opts: &BatchOptions, outputs: &mut crate::output::Outputs) -> Result<()> {
     let sp = mesh_frames::spinner(format!("reading {}", input.display()));
     let doc = GltfDoc::open(input);
     sp.finish_and_clear();
@@ -123,7 +123,9 @@ pub fn run(input: &Path, out: &Path, tangent: Tangent, opts: &BatchOptions) -> R
         }
     }
     let sp = mesh_frames::spinner(format!("writing {}", out.display()));
-    let r = doc.write(out);
+    // Staged with the command's other outputs: external buffers and images
+    // copied beside a `.gltf` first, the document last (all or none).
+    let r = doc.files(out).map_err(anyhow::Error::new).and_then(|files| files.iter().try_for_each(|(dest, data)| outputs.bytes(dest, data)));
     sp.finish_and_clear();
     r?;
     let how = match tangent {

@@ -1,11 +1,16 @@
 //! The `texspace` command.
 
+#[macro_use]
+mod output;
 mod bench;
+mod counts;
 mod demo;
 mod frames;
 mod gltf_tangents;
 mod mesh_frames;
 mod npy;
+#[cfg(test)]
+mod npy_fuzz;
 mod plot;
 mod procedural;
 mod ptm_cmd;
@@ -41,6 +46,7 @@ enum Command {
 }
 
 fn main() -> std::process::ExitCode {
+    output::install_signal_cleanup();
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Frames(a) => frames::run(a),
@@ -53,7 +59,8 @@ fn main() -> std::process::ExitCode {
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            // Text from a file may sit in the message: never print raw bytes.
+            eprintln!("error: {}", output::sanitize(&format!("{e:#}"), 2000));
             std::process::ExitCode::FAILURE
         }
     }

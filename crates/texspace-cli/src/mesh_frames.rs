@@ -74,6 +74,9 @@ pub fn load(path: &Path, flip_v: bool, world: bool) -> Result<LoadedMesh> {
     let mesh = texspace_mesh::read_mesh(path, &opts);
     pb.finish_and_clear();
     let mesh = mesh.map_err(anyhow::Error::new)?;
+    if mesh.indices.is_empty() {
+        bail!("no faces found in {}", path.display());
+    }
     for w in &mesh.warnings {
         eprintln!("warning: {w}");
     }
@@ -134,13 +137,16 @@ pub fn gltf_output(mesh: &Mesh, opts: &BatchOptions) -> Result<GltfOutput> {
     Ok(GltfOutput { mesh: out, extra, frames: vf, summary })
 }
 
-/// Write `.glb` or `.gltf` (embedded buffer) by the extension, atomically,
-/// with an OBJ's material when given.
-pub fn write_gltf(path: &Path, g: &GltfOutput, material: Option<&texspace_mesh::ObjMaterial>) -> Result<()> {
+/// Stage `.glb` or `.gltf` (embedded buffer) by the extension in
+/// `outputs` (written when the caller commits), with an OBJ's material
+/// when given.
+pub fn write_gltf(path: &Path, g: &GltfOutput, material: Option<&texspace_mesh::ObjMaterial>, outputs: &mut crate::output::Outputs) -> Result<()> {
     let pb = spinner(format!("writing {}", path.display()));
-    let r = texspace_mesh::write_gltf_with_material(path, &g.mesh, &g.extra, material);
+    let r = texspace_mesh::gltf_bytes_with_material(path, &g.mesh, &g.extra, material)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
+        .and_then(|b| outputs.bytes(path, &b));
     pb.finish_and_clear();
-    r.map_err(anyhow::Error::new)
+    r
 }
 
 /// The material of an OBJ file (its .mtl), with a note of what was found.

@@ -1,10 +1,9 @@
 //! NumPy `.npy` arrays in and out, with the checks SPEC §6 asks of a front
 //! end: shape, dtype, finiteness and index range, each error naming the file
-//! and the offending row. Outputs are written atomically.
+//! and the offending row. Outputs are written by `crate::output`.
 
 use anyhow::{anyhow, bail, Context, Result};
-use npyz::{DType, NpyFile, WriterBuilder};
-use std::io::BufWriter;
+use npyz::{DType, NpyFile};
 use std::path::{Path, PathBuf};
 
 /// A floating-point array read from a file: its values and shape.
@@ -43,13 +42,84 @@ impl FloatArray {
     }
 }
 
+/// Bytes before the data: magic (6), version (2), header length (2 in
+/// version 1, 4 in versions 2 and 3), the header. Also checks, before
+/// `npyz` multiplies them, that the declared dimensions' product fits.
+fn data_offset(path: &Path, f: &mut std::fs::File, file_len: u64) -> Result<u64> {
+    use std::io::Read;
+    let mut head = [0u8; 12];
+    let n = f.read(&mut head).with_context(|| format!("{}: cannot read", path.display()))?;
+    if n < 10 || &head[..6] != b"\x93NUMPY" {
+        bail!("{}: not a valid .npy file (no \\x93NUMPY signature)", path.display());
+    }
+    let (start, len) = match head[6] {
+        1 => (10u64, u16::from_le_bytes([head[8], head[9]]) as u64),
+        2 | 3 if n == 12 => (12, u32::from_le_bytes([head[8], head[9], head[10], head[11]]) as u64),
+        v => bail!("{}: unsupported .npy version {v}", path.display()),
+    };
+    if start + len > file_len {
+        bail!("{}: the header declares {len} bytes of header, but the file holds {}", path.display(), file_len - start);
+    }
+    use std::io::{Seek, SeekFrom};
+    f.seek(SeekFrom::Start(start)).with_context(|| format!("{}: cannot read", path.display()))?;
+    let mut text = vec![0u8; len as usize];
+    f.read_exact(&mut text).with_context(|| format!("{}: cannot read", path.display()))?;
+    let text = String::from_utf8_lossy(&text);
+    if let Some(i) = text.find("'shape'") {
+        let rest = &text[i + 7..];
+        if let (Some(a), Some(b)) = (rest.find('('), rest.find(')')) {
+            if a < b {
+                // Every dimension a number that fits, and their product
+                // times the widest item (16 bytes) too.
+                let mut product: Option<u64> = Some(16);
+                for d in rest[a + 1..b].split(',').map(str::trim).filter(|d| !d.is_empty()) {
+                    product = d.parse::<u64>().ok().and_then(|d| product?.checked_mul(d));
+                }
+                if product.is_none() {
+                    bail!(
+                        "{}: the header declares shape {}, more values than any file can hold (the product overflows)",
+                        path.display(),
+                        crate::output::sanitize(&rest[a..=b], 80)
+                    );
+                }
+            }
+        }
+    }
+    Ok(start + len)
+}
+
+/// Open a `.npy` file and check that the data its header declares (shape ×
+/// item size) is exactly what the file holds, before anything is
+/// allocated from it.
 fn open(path: &Path) -> Result<NpyFile<std::io::BufReader<std::fs::File>>> {
-    let f = std::fs::File::open(path).with_context(|| format!("{}: cannot open", path.display()))?;
+    let mut f = std::fs::File::open(path).with_context(|| format!("{}: cannot open", path.display()))?;
+    let file_len = f.metadata().with_context(|| format!("{}: cannot open", path.display()))?.len();
+    let offset = data_offset(path, &mut f, file_len)?;
+    use std::io::Seek;
+    f.rewind().with_context(|| format!("{}: cannot read", path.display()))?;
     let npy = NpyFile::new(std::io::BufReader::new(f)).with_context(|| format!("{}: not a valid .npy file", path.display()))?;
     if npy.order() != npyz::Order::C {
         bail!("{}: the array is in Fortran order; save it C-contiguous (np.ascontiguousarray)", path.display());
     }
-    Ok(npy)
+    let shape = npy.shape().to_vec();
+    // Other dtypes are refused by the readers, with their own message.
+    let Some(item) = (match npy.dtype() {
+        DType::Plain(t) => t.num_bytes().map(|b| b as u64),
+        _ => None,
+    }) else {
+        return Ok(npy);
+    };
+    let declared = shape.iter().try_fold(item, |acc, &d| acc.checked_mul(d));
+    let present = file_len.saturating_sub(offset);
+    match declared {
+        None => bail!("{}: the header declares shape {}, more values than any file can hold (the product overflows)", path.display(), shape_str(&shape)),
+        Some(d) if d != present => bail!(
+            "{}: the header declares shape {} of {item}-byte values = {d} bytes of data, but the file holds {present}",
+            path.display(),
+            shape_str(&shape)
+        ),
+        Some(_) => Ok(npy),
+    }
 }
 
 fn type_code(path: &Path, dtype: &DType) -> Result<String> {
@@ -132,70 +202,4 @@ pub fn read_indices(path: &Path, vertices: usize) -> Result<Vec<[u32; 3]>> {
         out.push(ix);
     }
     Ok(out)
-}
-
-/// Files written together: each goes to a temporary file beside its target
-/// and all are renamed into place only when every one is complete, so a
-/// failure never leaves a half-written output.
-#[derive(Default)]
-pub struct Outputs {
-    pending: Vec<(tempfile::NamedTempFile, PathBuf)>,
-}
-
-impl Outputs {
-    fn temp_for(path: &Path) -> Result<tempfile::NamedTempFile> {
-        let dir = match path.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
-        std::fs::create_dir_all(&dir).with_context(|| format!("{}: cannot create the directory", dir.display()))?;
-        tempfile::Builder::new()
-            .prefix(".texspace-")
-            .tempfile_in(&dir)
-            .with_context(|| format!("{}: cannot create a temporary file in {}", path.display(), dir.display()))
-    }
-
-    /// Stage an n-dimensional array of `T` with the given shape.
-    pub fn npy<T>(&mut self, path: &Path, shape: &[u64], data: &[T]) -> Result<()>
-    where
-        T: npyz::AutoSerialize + Copy,
-    {
-        let tmp = Self::temp_for(path)?;
-        {
-            let mut w = npyz::WriteOptions::new()
-                .default_dtype()
-                .shape(shape)
-                .writer(BufWriter::new(tmp.as_file()))
-                .begin_nd()
-                .with_context(|| format!("{}: cannot write", path.display()))?;
-            w.extend(data.iter().copied()).with_context(|| format!("{}: cannot write", path.display()))?;
-            w.finish().with_context(|| format!("{}: cannot write", path.display()))?;
-        }
-        self.pending.push((tmp, path.to_path_buf()));
-        Ok(())
-    }
-
-    /// Stage arbitrary bytes.
-    #[allow(dead_code)]
-    pub fn bytes(&mut self, path: &Path, data: &[u8]) -> Result<()> {
-        use std::io::Write;
-        let mut tmp = Self::temp_for(path)?;
-        tmp.write_all(data).with_context(|| format!("{}: cannot write", path.display()))?;
-        self.pending.push((tmp, path.to_path_buf()));
-        Ok(())
-    }
-
-    /// Rename every staged file into place.
-    pub fn commit(self) -> Result<()> {
-        for (tmp, path) in self.pending {
-            tmp.as_file().sync_all().ok();
-            #[cfg(unix)]
-            {
-                use std::os::unix::fs::PermissionsExt;
-                std::fs::set_permissions(tmp.path(), std::fs::Permissions::from_mode(0o644)).ok();
-            }
-            tmp.persist(&path).map_err(|e| anyhow!("{}: cannot move the finished file into place: {}", path.display(), e.error))?;
-        }
-        Ok(())
-    }
 }

@@ -42,10 +42,10 @@ fn az_el(l: [f32; 3]) -> (f32, f32) {
 }
 
 fn print_lights(lights: &[[f32; 3]]) {
-    println!("lights listed: {}", lights.len());
+    outln!("lights listed: {}", lights.len());
     for (i, l) in lights.iter().enumerate() {
         let (az, el) = az_el(*l);
-        println!("  {i:>3}  ({:>7.4}, {:>7.4}, {:>7.4})  azimuth {az:>6.1}°  elevation {el:>5.1}°", l[0], l[1], l[2]);
+        outln!("  {i:>3}  ({:>7.4}, {:>7.4}, {:>7.4})  azimuth {az:>6.1}°  elevation {el:>5.1}°", l[0], l[1], l[2]);
     }
 }
 
@@ -70,11 +70,11 @@ fn info(path: &std::path::Path) -> Result<()> {
         Some("lp") => {
             let entries = read_lp_with(path, &limits).with_context(|| format!("{}", path.display()))?;
             print_notes(&entries);
-            println!("file: {}", path.display());
-            println!("format: light positions (.lp), {} photographs", entries.len());
+            outln!("file: {}", path.display());
+            outln!("format: light positions (.lp), {} photographs", entries.len());
             if let Some(e) = entries.first() {
                 match photograph_dimensions(path, e, &limits) {
-                    Ok((w, h)) => println!("size: {w}×{h} (first photograph)"),
+                    Ok((w, h)) => outln!("size: {w}×{h} (first photograph)"),
                     Err(err) => eprintln!("note: first photograph: {err}"),
                 }
             }
@@ -82,22 +82,22 @@ fn info(path: &std::path::Path) -> Result<()> {
         }
         Some("ptm") => {
             let p = Ptm::read_with(path, &limits).with_context(|| format!("{}", path.display()))?;
-            println!("file: {}", path.display());
-            println!("format: {} (PTM 1.2), {:?} colour model", p.format.name(), p.color);
-            println!("size: {}×{}", p.width, p.height);
-            println!("scale: {}", p.scale.map(|s| format!("{s}")).join(" "));
-            println!("bias: {}", p.bias.map(|b| b.to_string()).join(" "));
+            outln!("file: {}", path.display());
+            outln!("format: {} (PTM 1.2), {:?} colour model", p.format.name(), p.color);
+            outln!("size: {}×{}", p.width, p.height);
+            outln!("scale: {}", p.scale.map(|s| format!("{s}")).join(" "));
+            outln!("bias: {}", p.bias.map(|b| b.to_string()).join(" "));
             if let Some(j) = &p.jpeg {
-                println!("jpeg: quality {}, {} planes, {} bytes compressed", j.quality, j.compressed_sizes.len(), j.compressed_sizes.iter().sum::<u64>());
+                outln!("jpeg: quality {}, {} planes, {} bytes compressed", j.quality, j.compressed_sizes.len(), j.compressed_sizes.iter().sum::<u64>());
             }
-            println!("basis: biquadratic lu², lv², lu·lv, lu, lv, 1");
+            outln!("basis: biquadratic lu², lv², lu·lv, lu, lv, 1");
             print_lights(&[]);
         }
         _ => {
             let t = RelightableTexture::open_with(path, &limits).with_context(|| format!("{}", path.display()))?;
-            println!("file: {}", path.display());
-            println!("format: relight/OpenLIME layout, {:?} basis ({} terms), {:?} colour model", t.basis(), t.basis().len(), t.color_model());
-            println!("size: {}×{}", t.width(), t.height());
+            outln!("file: {}", path.display());
+            outln!("format: relight/OpenLIME layout, {:?} basis ({} terms), {:?} colour model", t.basis(), t.basis().len(), t.color_model());
+            outln!("size: {}×{}", t.width(), t.height());
             print_lights(t.listed_lights());
         }
     }
@@ -105,13 +105,19 @@ fn info(path: &std::path::Path) -> Result<()> {
 }
 
 fn fit(lp: &std::path::Path, out: &std::path::Path, color: PtmColor) -> Result<()> {
+    crate::output::Outputs::plan(&[("--out", out)], &[lp])?;
     let limits = crate::relight::limits()?;
     let entries = read_lp_with(lp, &limits).with_context(|| format!("{}", lp.display()))?;
     print_notes(&entries);
+    // Checked again with the photographs the .lp names, before reading them.
+    let photos: Vec<&std::path::Path> = std::iter::once(lp).chain(entries.iter().map(|e| e.image.as_path())).collect();
+    let mut outputs = crate::output::Outputs::plan(&[("--out", out)], &photos)?;
     let images = read_photographs(lp, &entries, &limits).with_context(|| format!("photographs of {}", lp.display()))?;
     let lights: Vec<[f32; 3]> = entries.iter().map(|e| e.light).collect();
     let ptm = fit_ptm(&lights, &images, color).with_context(|| format!("fitting {}", lp.display()))?;
-    ptm.write(out).with_context(|| format!("writing {}", out.display()))?;
+    let bytes = ptm.to_bytes().with_context(|| format!("writing {}", out.display()))?;
+    outputs.bytes(out, &bytes)?;
+    outputs.commit()?;
     // How well the polynomial reproduces the photographs (8-bit levels).
     let t = RelightableTexture::from_ptm(&ptm)?;
     let (mut se, mut n) = (0f64, 0u64);
@@ -131,7 +137,7 @@ fn fit(lp: &std::path::Path, out: &std::path::Path, color: PtmColor) -> Result<(
     if n == 0 {
         bail!("no photograph lit from above the surface");
     }
-    println!(
+    outln!(
         "wrote {} ({}, {}×{}, fitted to {} photographs; RMS difference from them {:.2} levels of 255)",
         out.display(),
         ptm.format.name(),

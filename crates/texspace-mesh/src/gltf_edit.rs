@@ -492,6 +492,32 @@ impl GltfDoc {
     /// the added data goes. Refuses to overwrite a different existing file
     /// of the same name as an external file being copied.
     pub fn write(&self, path: &Path) -> Result<(), MeshError> {
+        let files = self.files(path)?;
+        // All or nothing: every temporary first, then the renames (main file last).
+        let mut temps = Vec::new();
+        for (dest, data) in &files {
+            match write_temp(dest, data) {
+                Ok(t) => temps.push((t, dest.clone())),
+                Err(e) => {
+                    temps.iter().for_each(|(t, _)| drop(std::fs::remove_file(t)));
+                    return Err(e);
+                }
+            }
+        }
+        for (k, (t, dest)) in temps.iter().enumerate() {
+            if let Err(source) = std::fs::rename(t, dest) {
+                temps[k..].iter().for_each(|(t, _)| drop(std::fs::remove_file(t)));
+                return Err(MeshError::Io { file: dest.display().to_string(), action: "cannot write", source });
+            }
+        }
+        Ok(())
+    }
+
+    /// The files [`GltfDoc::write`] would write for `path`, each with its
+    /// bytes, the document itself last: the external buffers and images to
+    /// copy beside it (those already there with the same bytes left out)
+    /// and the `.glb` or `.gltf`. For a caller that stages its own outputs.
+    pub fn files(&self, path: &Path) -> Result<Vec<(PathBuf, Vec<u8>)>, MeshError> {
         let out = path.display().to_string();
         let glb = path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("glb"));
         let out_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
@@ -636,23 +662,6 @@ impl GltfDoc {
             v
         };
         files.push((path.to_path_buf(), main));
-        // All or nothing: every temporary first, then the renames (main file last).
-        let mut temps = Vec::new();
-        for (dest, data) in &files {
-            match write_temp(dest, data) {
-                Ok(t) => temps.push((t, dest.clone())),
-                Err(e) => {
-                    temps.iter().for_each(|(t, _)| drop(std::fs::remove_file(t)));
-                    return Err(e);
-                }
-            }
-        }
-        for (k, (t, dest)) in temps.iter().enumerate() {
-            if let Err(source) = std::fs::rename(t, dest) {
-                temps[k..].iter().for_each(|(t, _)| drop(std::fs::remove_file(t)));
-                return Err(MeshError::Io { file: dest.display().to_string(), action: "cannot write", source });
-            }
-        }
-        Ok(())
+        Ok(files)
     }
 }

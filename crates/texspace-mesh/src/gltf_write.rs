@@ -116,14 +116,25 @@ pub fn write_gltf_with_material(
     extra: &ExtraAttributes,
     material: Option<&ObjMaterial>,
 ) -> Result<(), MeshError> {
+    let bytes = gltf_bytes_with_material(path, mesh, extra, material)?;
+    write_atomic(path, &bytes)
+}
+
+/// The bytes [`write_gltf_with_material`] would write at `path` (`.glb` by
+/// its extension, else `.gltf` with the buffer embedded).
+pub fn gltf_bytes_with_material(
+    path: &Path,
+    mesh: &Mesh,
+    extra: &ExtraAttributes,
+    material: Option<&ObjMaterial>,
+) -> Result<Vec<u8>, MeshError> {
     let file = path.display().to_string();
     let mut built = build(mesh, extra, &file)?;
     if let Some(m) = material {
         add_material(&mut built, m, &file)?;
     }
     let glb = path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("glb"));
-    let bytes = if glb { built.into_glb() } else { built.into_embedded_gltf() };
-    write_atomic(path, &bytes)
+    Ok(if glb { built.into_glb() } else { built.into_embedded_gltf() })
 }
 
 /// Adds an OBJ material (images embedded as bufferViews) used by every primitive.

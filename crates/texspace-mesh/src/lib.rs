@@ -62,7 +62,7 @@ pub use gltf_read::read_gltf;
 pub use mikk::{mikktspace_corners, MikkTangents};
 pub use mtl::{read_obj_material, ObjMaterial};
 pub use gltf_write::{
-    glb_bytes, gltf_embedded_bytes, write_glb, write_gltf_embedded, write_gltf_with_material, AttributeValues,
+    glb_bytes, gltf_bytes_with_material, gltf_embedded_bytes, write_glb, write_gltf_embedded, write_gltf_with_material, AttributeValues,
     CustomAttribute, ExtraAttributes,
 };
 pub use mesh::{Mesh, Primitive, ReadOptions};
