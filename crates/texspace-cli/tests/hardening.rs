@@ -393,8 +393,10 @@ fn stats_and_frames_count_alike() {
             assert_eq!((n[1], n[3], n[7]), (3, 0, 1), "the sliver is ok and mirrored in f64: {line}");
         }
     }
-    // Writing .glb from OBJ flips V: the message says what it counts.
-    let o = bin().arg("frames").arg(&f).arg("--out").arg(d.path().join("s.glb")).output().unwrap();
+    // Writing .glb from OBJ flips V: the message says what it counts (the
+    // counts are texspace's frames, so with --tangent texspace; MikkTSpace
+    // tangents, the default, print no status counts).
+    let o = bin().arg("frames").arg(&f).args(["--tangent", "texspace"]).arg("--out").arg(d.path().join("s.glb")).output().unwrap();
     assert!(o.status.success(), "{}", err(&o));
     assert!(err(&o).contains("converted to glTF's V down"), "{}", err(&o));
 }
