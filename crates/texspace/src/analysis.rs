@@ -9,8 +9,9 @@ use crate::scalar::Real;
 
 /// Default relative tolerance of the isotropy test (Eq. 16–17): two sides
 /// `a`, `b` of each equation count as equal when `|a − b| ≤ tol·max(|a|, |b|)`.
-/// `1e-4` on these squared, fourth-degree products is about `2.5e-5` on
-/// lengths and angles: loose enough for `f32` round-off (which reaches about
+/// `1e-4` on these squared products is about `5e-5` on lengths and angles
+/// (a relative change `e` of a length or a sine changes its square by about
+/// `2e`): loose enough for `f32` round-off (which reaches about
 /// `1e-6` on well-conditioned triangles) and tight enough that any visible
 /// stretch fails.
 pub const ISOTROPY_TOLERANCE: f64 = 1e-4;
@@ -79,9 +80,11 @@ pub struct TriangleAnalysis<S> {
     pub normal_scales: NormalScales<S>,
     /// Unit texture-space (s, t) direction of the eigenvector of `l0`: the
     /// direction in which one texture unit spans the most positional
-    /// distance (`sqrt(l0)`).
+    /// distance (`sqrt(l0)`). This is the paper's `v̂0`, which §3.4 calls
+    /// the *minor* axis (of the ellipsoid `dᵀGd = 1`, half-length `1/sqrt(l0)`).
     pub major_axis: [S; 2],
-    /// Unit texture-space direction of the eigenvector of `l1` (perpendicular).
+    /// Unit texture-space direction of the eigenvector of `l1` (perpendicular):
+    /// the paper's `v̂1`, which §3.4 calls the *major* axis.
     pub minor_axis: [S; 2],
     /// `Mᵀ·(major, 0)`: the major axis mapped back to positional space,
     /// length `sqrt(l0)`.
@@ -103,8 +106,13 @@ fn rel_eq(a: f64, b: f64, tol: f64) -> bool {
 /// The isotropy test of Eq. 16–17 without divisions or roots:
 /// `(q0·q0)(d1·d1) = (q1·q1)(d0·d0)` and
 /// `Δ²(q0·q0)(q1·q1) = (n·n)(d0·d0)(d1·d1)`, each within the relative
-/// tolerance `tol` (see [`ISOTROPY_TOLERANCE`]). Mirrored isotropic bindings
-/// pass (Eq. 17 compares squared sines).
+/// tolerance `tol` (see [`ISOTROPY_TOLERANCE`]), and the cosines of the
+/// edge angle of the same sign in both spaces, `(q0·q1)(d0·d1) > 0` (or
+/// both within the tolerance of zero: `(q0·q1)² ≤ tol·(q0·q0)(q1·q1)` and
+/// likewise for `d`). Eq. 17 compares squared sines, which cannot tell an
+/// angle from its supplement (SPEC §4, erratum): without the sign test a
+/// 2:1 stretch with edges at ±atan(√2) would pass. Mirrored isotropic
+/// bindings pass (a reflection keeps the angles' cosines).
 pub fn is_isotropic<S: Real>(positions: &[[S; 3]; 3], uvs: &[[S; 2]; 3], tol: f64) -> bool {
     let h = kernel::hrows(positions, uvs);
     isotropic_from(&h, tol)
@@ -119,7 +127,13 @@ fn isotropic_from<S: Real>(h: &Hrows<S>, tol: f64) -> bool {
     let eq16 = rel_eq(qq0 * dd1, qq1 * dd0, tol);
     // Eq. 17: equal angles between the edges, as sines squared, cross-multiplied.
     let eq17 = rel_eq(f(h.delta2) * qq0 * qq1, f(h.n2) * dd0 * dd1, tol);
-    eq16 && eq17
+    // Erratum to Eq. 17: the cosines agree in sign (still no division or root).
+    let (qd, dd) = (
+        f(h.q0[0]) * f(h.q1[0]) + f(h.q0[1]) * f(h.q1[1]) + f(h.q0[2]) * f(h.q1[2]),
+        f(h.d0[0]) * f(h.d1[0]) + f(h.d0[1]) * f(h.d1[1]),
+    );
+    let cosines = qd * dd > 0.0 || (qd * qd <= tol * qq0 * qq1 && dd * dd <= tol * dd0 * dd1);
+    eq16 && eq17 && cosines
 }
 
 /// Analyse one triangle's binding (in the precision `S`). See

@@ -104,3 +104,47 @@ fn worked_example_matrix_for_every_rule() {
     );
     assert_eq!(f.matrix[2][2], 6.0);
 }
+
+/// Erratum of Eq. 17 (SPEC §4): squared sines cannot tell an angle from its
+/// supplement. UV edges `d0 = (1, √2)`, `d1 = (1, −√2)` (at ±atan(√2) to
+/// `s`), positions stretched 2:1 along `s`: `q0 = (2, √2, 0)`,
+/// `q1 = (2, −√2, 0)`. Then `|q0|/|d0| = |q1|/|d1| = √2` (Eq. 16 holds) and
+/// the sines of the edge angles agree (8/9 squared, Eq. 17 holds), but the
+/// cosines are `−1/3` in texture space and `+1/3` in positional space: the
+/// binding is anisotropic (anisotropy exactly 2), and the test must say so.
+#[test]
+fn supplementary_edge_angles_are_not_isotropic() {
+    let r2 = 2f64.sqrt();
+    let c = [[0.0, 0.0], [1.0, r2], [2.0, 0.0]];
+    let p = c.map(|v| [2.0 * v[0], v[1], 0.0]);
+    let h = hrows(&p, &c);
+    let (qq0, qq1) = (dot3(h.q0, h.q0), dot3(h.q1, h.q1));
+    let (dd0, dd1) = (dot2(h.d0, h.d0), dot2(h.d1, h.d1));
+    // Both of Eq. 16–17's equalities hold as written...
+    assert!((qq0 * dd1 - qq1 * dd0).abs() <= 1e-12 * qq0 * dd1);
+    let (lhs, rhs) = (h.delta2 * qq0 * qq1, h.n2 * dd0 * dd1);
+    assert!((lhs - rhs).abs() <= 1e-12 * lhs, "{lhs} vs {rhs}");
+    // ...and the cosines have opposite signs.
+    assert!(dot3(h.q0, h.q1) > 0.0 && dot2(h.d0, h.d1) < 0.0);
+    let a = analyze(&p, &c, ISOTROPY_TOLERANCE);
+    assert!((a.anisotropy - 2.0).abs() < 1e-12, "{}", a.anisotropy);
+    assert!(!a.isotropic, "a 2:1 stretch is not isotropic");
+    assert!(!texspace::is_isotropic(&p, &c, ISOTROPY_TOLERANCE));
+    // The same edges without the stretch (angles equal, cosines equal) pass,
+    // mirrored or not.
+    let p1 = c.map(|v| [v[0], v[1], 0.0]);
+    assert!(texspace::is_isotropic(&p1, &c, ISOTROPY_TOLERANCE));
+    let cm = c.map(|v| [v[0], -v[1]]);
+    assert!(texspace::is_isotropic(&p1, &cm, ISOTROPY_TOLERANCE));
+    // Right angles in both spaces (cosines both zero) pass.
+    let cr = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]];
+    let pr = cr.map(|v| [3.0 * v[1], -3.0 * v[0], 0.0]);
+    assert!(texspace::is_isotropic(&pr, &cr, ISOTROPY_TOLERANCE));
+}
+
+fn dot3(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+fn dot2(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[0] + a[1] * b[1]
+}
