@@ -93,10 +93,9 @@ proptest! {
         for rule in rules() {
             let want = reference::normal_scale(&pc, &cc, rule).unwrap();
             let got = a.normal_scales.get(rule);
-            // The reference's l1 comes from a subtraction that cancels on
-            // elongated bindings; allow for it on the rules that use l1.
-            let t = if matches!(rule, NormalScale::Lower | NormalScale::Harmonic) { tol * case.anisotropy * case.anisotropy } else { tol };
-            prop_assert!((got - want).abs() <= t * want, "{}: {} vs {}", rule, got, want);
+            // Every rule, l1's included (l1 = (|n|²/Δ²)/l0 in both), within
+            // the same bound: no slack for elongated bindings.
+            prop_assert!((got - want).abs() <= tol * want, "{}: {} vs {}", rule, got, want);
         }
         let s = a.normal_scales;
         let slack = 1.0 + 1e-12;
