@@ -2,7 +2,7 @@
 //! kernel performs on the counting scalar, for N = 0…8 lights.
 
 use texspace::count::{measure, Counted, OpCounts};
-use texspace::kernel::{direction_matrix, hrows, lights_deferred, lights_folded, normal_scale};
+use texspace::kernel::{self, direction_matrix, hrows, lights_deferred, lights_folded, normal_scale};
 use texspace::{texture_lights_with, FrameOptions, LightStrategy, NormalScale};
 
 fn triangle() -> ([[Counted; 3]; 3], [[Counted; 2]; 3]) {
@@ -123,5 +123,30 @@ fn strategies_agree() {
         for k in 0..3 {
             assert!((x[k].0 - y[k].0).abs() < 1e-15, "{x:?} vs {y:?}");
         }
+    }
+}
+
+/// `kernel::frame`, the function the batch drivers and both SIMD widths run
+/// for every triangle, is Table 1's folded sequence with N = 0 (27 add,
+/// 41 mult, 2 div, 1 sqrt) plus the guards (6 add, 14 mult); a depth
+/// multiplier costs exactly one more multiplication. `texture_frame` (the
+/// per-triangle entry point) runs the same and nothing more on a good
+/// triangle.
+#[test]
+fn kernel_frame_is_table1_plus_guards() {
+    let (p, c) = triangle();
+    for depth in [None, Some(Counted(1.5))] {
+        let ((), counts) = measure(|| {
+            let r = kernel::frame(&p, &c, NormalScale::Estimate, depth, false);
+            std::hint::black_box(r.matrix);
+        });
+        let extra = depth.is_some() as u64;
+        assert_eq!(arith(counts), expect(27 + 6, 41 + 14 + extra, 2, 1), "depth {depth:?}");
+    }
+    for (depth, extra) in [(1.0, 0), (1.5, 1)] {
+        let opts = FrameOptions { depth, ..Default::default() };
+        let (f, counts) = measure(|| texspace::texture_frame(&p, &c, &opts));
+        assert!(f.status.is_ok());
+        assert_eq!(arith(counts), expect(27 + 6, 41 + 14 + extra, 2, 1), "depth {depth}");
     }
 }
