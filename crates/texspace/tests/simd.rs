@@ -187,13 +187,14 @@ proptest! {
         vector in any::<bool>(),
         point in any::<bool>(),
         ls in prop::collection::vec([-5.0f32..5.0, -5.0f32..5.0, 0.1f32..5.0], 0..6),
+        depth in prop_oneof![Just(1.0f64), 0.1f64..4.0],
         streaming in any::<bool>(),
         off in 0usize..16,
     ) {
         let mesh = MeshView { positions: &p, uvs: &c, indices: None };
         let mode = if vector { Mode::Vector } else { Mode::Direction };
         let stores = if streaming { Stores::Streaming } else { Stores::Cached };
-        let opts = BatchOptions { frame: FrameOptions { rule: rules()[rule], depth: 1.0, mode }, threads: Some(1), stores };
+        let opts = BatchOptions { frame: FrameOptions { rule: rules()[rule], depth, mode }, threads: Some(1), stores };
         let l = if point { Lights::Point(&ls) } else { Lights::Directional(&ls) };
         let (o1, s1, m1) = lights_on(&mesh, &opts, Backend::Scalar, l);
         for b in simd() {
