@@ -38,6 +38,7 @@ pub mod affine;
 pub mod analysis;
 pub mod batch;
 pub mod count;
+mod fan;
 mod frame;
 pub mod kernel;
 pub mod reference;

@@ -7,41 +7,57 @@
 //! For every triangle the paper's matrix `M = [∂p/∂s; ∂p/∂t; (b/a)·n̂]`
 //! (Eq. 14, [`Mode::Direction`]) is split into `∂p/∂s`, `∂p/∂t`, the unit
 //! normal `n̂` and the scalar `b/a`. A vertex gets the **angle-weighted**
-//! mean of each over its triangles: each triangle is weighted by its corner
-//! angle at the vertex, measured in positional space (the weighting
-//! MikkTSpace uses; it does not depend on how finely the surface around the
-//! vertex is cut into triangles). `∂p/∂s`, `∂p/∂t` and `b/a` are plain
-//! weighted means (not renormalised: they keep the paper's scale); `n̂` is
-//! the normalised weighted sum. The vertex matrix is
-//! `[∂p/∂s; ∂p/∂t; (b/a)·n̂]` of those means ([`VertexFrames::matrix`]).
+//! mean of each over the triangles of its fan (below): each triangle is
+//! weighted by its corner angle at the vertex, measured in positional space
+//! (MikkTSpace's weight; it does not depend on how finely the surface
+//! around the vertex is cut into triangles). Unlike MikkTSpace, which
+//! normalises each triangle's tangent (projected onto the vertex normal)
+//! before weighting, texspace weights the **unnormalised** rows:
+//! `∂p/∂s`, `∂p/∂t` and `b/a` are plain weighted means, so the vertex
+//! matrix keeps the paper's scale (a texel's extent in positional space),
+//! which the light transform and `b/a` need; `n̂` is the normalised weighted
+//! sum. The vertex matrix is `[∂p/∂s; ∂p/∂t; (b/a)·n̂]` of those means
+//! ([`VertexFrames::matrix`]).
 //!
-//! # What is never averaged together
+//! # Which corners are pooled: one fan
 //!
-//! * **Across a UV seam.** A vertex is one entry of the vertex arrays, so a
-//!   mesh split at its seams (every glTF, OBJ and PLY reader splits a vertex
-//!   whose texture coordinates differ) keeps its sides apart. With
-//!   `position_ids` (welded positions, as the mesh crate gives them),
-//!   vertices that share a welded position *and* bit-equal texture
-//!   coordinates (an OBJ vertex split only by its normal) pool their
-//!   triangles; vertices with the same position but different texture
-//!   coordinates never do.
-//! * **Across a mirror boundary.** Triangles with `Δ > 0` and `Δ < 0` are
-//!   averaged separately: a vertex used by triangles of both signs is split
-//!   into two output vertices (flag [`VertexStatus::SPLIT`]). The output is
-//!   therefore **re-indexed**: new vertex arrays, a new index list
-//!   ([`VertexFrames::indices`], triangles in the input order) and a table
-//!   [`VertexFrames::remap`] from each new vertex to the input vertex it
-//!   copies. New vertices keep the input order (the copies of one input
-//!   vertex are adjacent, the `Δ > 0` side first), so the remap is the
-//!   identity when nothing is split; input vertices that no triangle uses
-//!   are dropped.
+//! Corners are pooled only when all of these hold (as MikkTSpace groups
+//! them):
+//!
+//! * **One vertex.** They are corners of one input vertex, or, with
+//!   `position_ids` (welded positions, as the mesh crate gives them), of
+//!   input vertices with the same welded position, bit-equal texture
+//!   coordinates and, when [`Pooling::normals`] is given, bit-equal normals
+//!   (the vertices MikkTSpace welds). A mesh split at its UV seams (every
+//!   glTF, OBJ and PLY reader splits a vertex whose texture coordinates
+//!   differ) keeps its sides apart; a vertex split by its normal (a hard
+//!   edge in the file) stays split when the normals are given.
+//! * **One connected fan.** Their triangles are joined around the vertex by
+//!   a chain of triangles each sharing an edge through it with the next.
+//!   Triangles that merely touch the vertex (a bow tie, or twins of one
+//!   position in distant parts of the mesh) are not averaged together.
+//! * **One mirror group.** Triangles with `Δ > 0` and `Δ < 0` are never
+//!   joined, so nothing is averaged across a mirror boundary.
+//! * **No hard edge.** Two triangles whose unit normals are more than 90°
+//!   apart are not joined.
+//!
+//! A vertex used by several fans is split into one output vertex per fan
+//! (flag [`VertexStatus::SPLIT`]). The output is therefore **re-indexed**:
+//! new vertex arrays, a new index list ([`VertexFrames::indices`],
+//! triangles in the input order) and a table [`VertexFrames::remap`] from
+//! each new vertex to the input vertex it copies. New vertices keep the
+//! input order (the copies of one input vertex are adjacent, the `Δ > 0`
+//! side first), so the remap is the identity when nothing is split; input
+//! vertices that no triangle uses are dropped. The sign of a vertex
+//! ([`VertexFrames::sign`]) is its fan's sign of `Δ`, and the handedness
+//! `w` of [`VertexFrames::tangents`] follows it.
 //!
 //! # Degenerate triangles
 //!
 //! A triangle whose status is not OK (SPEC §6) contributes nothing: its
 //! corners borrow the frame of their non-degenerate neighbours (the vertex
-//! gets [`VertexStatus::BORROWED`]); at a mirror-split vertex they join the
-//! side with the larger angle weight. A vertex all of whose triangles are
+//! gets [`VertexStatus::BORROWED`]): the fan of the same input vertex with
+//! the largest angle weight, else that of a vertex pooled with it. A vertex all of whose triangles are
 //! degenerate gets the plain mean of those triangles' finite fallback
 //! matrices (see [`crate::fallback_matrix`]; identity when that mean has no
 //! direction), `b/a = 1`, sign `+1` and [`VertexStatus::FALLBACK`].
@@ -59,6 +75,7 @@
 //! assert_eq!(v.matrix(2), [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
 //! ```
 
+use crate::fan;
 use crate::batch::{self, corner_indices, BatchError, BatchOptions, Lights, MeshView, Summary};
 use crate::frame::{Mode, Status};
 use crate::scalar::Real;
@@ -80,7 +97,8 @@ impl VertexStatus {
     /// Every incident triangle was degenerate: the mean of their fallback
     /// matrices, `b/a = 1`, sign `+1`.
     pub const FALLBACK: VertexStatus = VertexStatus(2);
-    /// The input vertex was used by triangles of both signs of `Δ` and was
+    /// The input vertex was used by several fans (both signs of `Δ`,
+    /// triangles that are not adjacent around it, or a hard edge) and was
     /// split; this is one of its copies.
     pub const SPLIT: VertexStatus = VertexStatus(4);
 
@@ -173,12 +191,12 @@ impl<S: Real> VertexFrames<S> {
     ///
     /// `xyz` is `∂p/∂s` made orthogonal to the normal (Gram–Schmidt) and
     /// normalised; where that has no direction, `normalize(∂p/∂t × N)` and
-    /// failing that any unit vector orthogonal to `N`. `w` is chosen so that
-    /// `cross(N, xyz)·w` points along the bitangent the convention expects
-    /// (`+∂p/∂t` for [`VConvention::Up`], `−∂p/∂t` for [`VConvention::Down`]);
-    /// where that is undecidable, `w = sign·(+1 or −1 by the convention)`.
-    /// For a non-mirrored triangle (`Δ > 0`) `w` is `+1` with `Up`, `−1`
-    /// with `Down`.
+    /// failing that any unit vector orthogonal to `N`. `w` is the vertex's
+    /// mirror group: `sign` with [`VConvention::Up`], `−sign` with
+    /// [`VConvention::Down`], so that `cross(N, xyz)·w` points along the
+    /// bitangent the convention expects (`+∂p/∂t` for `Up`, `−∂p/∂t` for
+    /// `Down`) on every triangle of the fan. For a non-mirrored triangle
+    /// (`Δ > 0`) `w` is `+1` with `Up`, `−1` with `Down`.
     pub fn tangents(&self, normals: Option<&[[S; 3]]>, v: VConvention) -> Vec<[S; 4]> {
         let conv = match v {
             VConvention::Up => 1.0,
@@ -196,14 +214,10 @@ impl<S: Real> VertexFrames<S> {
                     .or_else(|| gs([1.0, 0.0, 0.0]))
                     .or_else(|| gs([0.0, 1.0, 0.0]))
                     .unwrap_or([1.0, 0.0, 0.0]);
-                let b = dot(cross(n, xyz), scale(t, conv));
-                let w = if b > 0.0 {
-                    1.0
-                } else if b < 0.0 {
-                    -1.0
-                } else {
-                    self.sign[i] as f64 * conv
-                };
+                // The handedness is the vertex's mirror group (the sign of
+                // Δ of the fan it averages), as MikkTSpace's is: never a
+                // guess from averaged vectors, which can contradict it.
+                let w = self.sign[i] as f64 * conv;
                 [xyz[0], xyz[1], xyz[2], w].map(S::from_f64)
             })
             .collect()
@@ -270,6 +284,30 @@ fn corner_angle(p: &[[f64; 3]; 3], k: usize) -> f64 {
     }
 }
 
+/// Which corners may share a frame (see the [module documentation](self)).
+#[derive(Clone, Copy, Debug)]
+pub struct Pooling<'a, S> {
+    /// Optional welded position id per input vertex: input vertices with the
+    /// same id and bit-equal texture coordinates (and normals, when
+    /// `normals` is given) pool their corners, within one connected fan.
+    /// `None` pools only the corners of one input vertex.
+    pub position_ids: Option<&'a [u32]>,
+    /// Optional normal per input vertex (the file's): with `position_ids`,
+    /// vertices pool only when their normals are bit-equal too (as
+    /// MikkTSpace welds), so a vertex split by its normal (a hard edge)
+    /// stays split.
+    pub normals: Option<&'a [[S; 3]]>,
+}
+
+impl<S> Default for Pooling<'_, S> {
+    fn default() -> Self {
+        Pooling {
+            position_ids: None,
+            normals: None,
+        }
+    }
+}
+
 /// Per-vertex frames from per-triangle frames already computed.
 ///
 /// * `mesh`: the triangles (indexed or soup).
@@ -279,10 +317,59 @@ fn corner_angle(p: &[[f64; 3]; 3], k: usize) -> f64 {
 ///   in [`Mode::Direction`] (rows `∂p/∂s`, `∂p/∂t`, `(b/a)·n̂`; the fallback
 ///   matrix where the status is not OK).
 ///
+/// The same as [`from_triangle_frames_with`] with no normals.
+///
 /// Errors: lengths that disagree, an index out of range.
 pub fn from_triangle_frames<S: Real>(
     mesh: &MeshView<S>,
     position_ids: Option<&[u32]>,
+    frames: &[[[S; 3]; 3]],
+    status: &[Status],
+) -> Result<VertexFrames<S>, BatchError> {
+    let pooling = Pooling {
+        position_ids,
+        normals: None,
+    };
+    from_triangle_frames_with(mesh, &pooling, frames, status)
+}
+
+fn key_bits<S: Real>(x: S) -> u64 {
+    let x = x.to_f64();
+    if x == 0.0 {
+        0
+    } else {
+        x.to_bits()
+    }
+}
+
+/// Pooling key per input vertex: itself, or (welded position, uv bits,
+/// normal bits) numbered in first-seen order.
+fn pooling_keys<S: Real>(mesh: &MeshView<S>, pooling: &Pooling<S>) -> Vec<u32> {
+    let nv = mesh.positions.len();
+    match pooling.position_ids {
+        None => (0..nv as u32).collect(),
+        Some(ids) => {
+            let mut map: HashMap<(u32, [u64; 5]), u32> = HashMap::with_capacity(nv);
+            (0..nv)
+                .map(|v| {
+                    let uv = mesh.uvs[v];
+                    let n = pooling.normals.map_or([0u64; 3], |ns| ns[v].map(key_bits));
+                    let bits = [key_bits(uv[0]), key_bits(uv[1]), n[0], n[1], n[2]];
+                    let next = map.len() as u32;
+                    *map.entry((ids[v], bits)).or_insert(next)
+                })
+                .collect()
+        }
+    }
+}
+
+/// [`from_triangle_frames`] with the pooling spelled out ([`Pooling`]).
+///
+/// Errors: lengths that disagree (frames, status, position ids, normals),
+/// an index out of range.
+pub fn from_triangle_frames_with<S: Real>(
+    mesh: &MeshView<S>,
+    pooling: &Pooling<S>,
     frames: &[[[S; 3]; 3]],
     status: &[Status],
 ) -> Result<VertexFrames<S>, BatchError> {
@@ -301,132 +388,165 @@ pub fn from_triangle_frames<S: Real>(
     };
     len("per-triangle frames", t, frames.len())?;
     len("per-triangle status", t, status.len())?;
-    if let Some(ids) = position_ids {
+    if let Some(ids) = pooling.position_ids {
         len("position ids", nv, ids.len())?;
     }
+    if let Some(ns) = pooling.normals {
+        len("normals", nv, ns.len())?;
+    }
+    let key = pooling_keys(mesh, pooling);
+    let nkey = key.iter().map(|&w| w as usize + 1).max().unwrap_or(0);
 
-    // Pooling key per input vertex: itself, or (welded position, uv bits).
-    let weld: Vec<u32> = match position_ids {
-        None => (0..nv as u32).collect(),
-        Some(ids) => {
-            let bits = |x: S| {
-                let x = x.to_f64();
-                if x == 0.0 {
-                    0
-                } else {
-                    x.to_bits()
-                }
-            };
-            let mut map: HashMap<(u32, u64, u64), u32> = HashMap::with_capacity(nv);
-            (0..nv)
-                .map(|v| {
-                    let next = map.len() as u32;
-                    *map.entry((ids[v], bits(mesh.uvs[v][0]), bits(mesh.uvs[v][1])))
-                        .or_insert(next)
-                })
-                .collect()
-        }
-    };
-    let nweld = weld.iter().map(|&w| w as usize + 1).max().unwrap_or(0);
-
-    let mut acc = vec![[Acc::default(); 2]; nweld];
-    let mut fb = vec![FallbackAcc::default(); nweld];
+    // Per triangle: its corners, sign group and unit normal; then the fans.
     let mut corners = Vec::with_capacity(t);
-    let mut groups = Vec::with_capacity(t);
+    let mut tris = Vec::with_capacity(t);
     for tri in 0..t {
         let ix = corner_indices(mesh, tri, nv)?;
         corners.push(ix);
-        let st = status[tri];
         let m = frames[tri].map(f3);
-        if st.is_ok() {
-            let p = ix.map(|v| f3(mesh.positions[v]));
+        let (group, normal) = if status[tri].is_ok() {
             let c = ix.map(|v| mesh.uvs[v]);
             let d0 = [c[1][0] - c[0][0], c[1][1] - c[0][1]];
             let d1 = [c[2][0] - c[1][0], c[2][1] - c[1][1]];
             let g = ((d0[0] * d1[1] - d1[0] * d0[1]) < S::from_f64(0.0)) as u8;
-            let ba = dot(m[2], m[2]).sqrt();
-            let n = unit(m[2]).unwrap_or([0.0, 0.0, 0.0]);
-            for (k, &v) in ix.iter().enumerate() {
-                let w = corner_angle(&p, k);
-                let a = &mut acc[weld[v] as usize][g as usize];
-                a.w += w;
-                add_to(&mut a.dpds, m[0], w);
-                add_to(&mut a.dpdt, m[1], w);
-                add_to(&mut a.n, n, w);
-                a.ba += w * ba;
-            }
-            groups.push(g);
+            (g, unit(m[2]).unwrap_or([0.0; 3]))
         } else {
-            for &v in &ix {
-                let f = &mut fb[weld[v] as usize];
+            (u8::MAX, [0.0; 3])
+        };
+        tris.push(fan::FanTriangle {
+            keys: ix.map(|v| key[v]),
+            group,
+            normal,
+        });
+    }
+    let root = fan::fans(&tris);
+
+    // Accumulate each fan (numbered densely in root order).
+    const NONE: u32 = u32::MAX;
+    let mut fan_of_root = vec![NONE; 3 * t];
+    let mut acc: Vec<Acc> = Vec::new();
+    let mut fan_group: Vec<u8> = Vec::new();
+    let mut fb = vec![FallbackAcc::default(); nkey];
+    for (tri, ix) in corners.iter().enumerate() {
+        let m = frames[tri].map(f3);
+        if tris[tri].group == u8::MAX {
+            for &v in ix {
+                let f = &mut fb[key[v] as usize];
                 f.count += 1.0;
                 for r in 0..3 {
                     add_to(&mut f.rows[r], m[r], 1.0);
                 }
             }
-            groups.push(u8::MAX);
+            continue;
+        }
+        let p = ix.map(|v| f3(mesh.positions[v]));
+        let ba = dot(m[2], m[2]).sqrt();
+        let n = tris[tri].normal;
+        for k in 0..3 {
+            let r = root[3 * tri + k] as usize;
+            if fan_of_root[r] == NONE {
+                fan_of_root[r] = acc.len() as u32;
+                acc.push(Acc::default());
+                fan_group.push(tris[tri].group);
+            }
+            let w = corner_angle(&p, k);
+            let a = &mut acc[fan_of_root[r] as usize];
+            a.w += w;
+            add_to(&mut a.dpds, m[0], w);
+            add_to(&mut a.dpdt, m[1], w);
+            add_to(&mut a.n, n, w);
+            a.ba += w * ba;
         }
     }
-
-    // Output vertices: the used (input vertex, group) pairs, numbered in
-    // input-vertex order (so the remap is the identity when nothing is
-    // split or dropped).
-    const NONE: u32 = u32::MAX;
-    const USED: u32 = u32::MAX - 1;
-    let mut slot = vec![[NONE; 3]; nv];
-    let mut borrowed_in = vec![[false; 3]; nv];
-    let mut corner_group = Vec::with_capacity(t);
+    // The fans at each input vertex and at each pooling key, for the
+    // corners of degenerate triangles to borrow from (the heaviest fan of
+    // their own vertex, else of their key).
+    let mut by_vertex: Vec<(u32, u32)> = Vec::new();
     for (tri, ix) in corners.iter().enumerate() {
-        let degenerate = groups[tri] == u8::MAX;
-        let mut gs = [0u8; 3];
-        for (k, &v) in ix.iter().enumerate() {
-            let g = if !degenerate {
-                groups[tri]
-            } else {
-                let a = &acc[weld[v] as usize];
-                if a[0].w > 0.0 && a[0].w >= a[1].w {
-                    0
-                } else if a[1].w > 0.0 {
-                    1
-                } else {
-                    2
-                }
-            };
-            slot[v][g as usize] = USED;
-            borrowed_in[v][g as usize] |= degenerate;
-            gs[k] = g;
-        }
-        corner_group.push(gs);
-    }
-    let mut out = VertexFrames::<S>::default();
-    let mut out_group: Vec<u8> = Vec::new();
-    let mut borrowed: Vec<bool> = Vec::new();
-    for v in 0..nv {
-        for g in 0..3 {
-            if slot[v][g] == USED {
-                slot[v][g] = out.remap.len() as u32;
-                out.remap.push(v as u32);
-                out_group.push(g as u8);
-                borrowed.push(borrowed_in[v][g]);
+        if tris[tri].group != u8::MAX {
+            for k in 0..3 {
+                by_vertex.push((ix[k] as u32, fan_of_root[root[3 * tri + k] as usize]));
             }
         }
     }
+    by_vertex.sort_unstable();
+    by_vertex.dedup();
+    let heaviest = |list: &[(u32, u32)]| {
+        list.iter()
+            .map(|&(_, f)| f)
+            .max_by(|&a, &b| acc[a as usize].w.total_cmp(&acc[b as usize].w).then(b.cmp(&a)))
+    };
+    let mut by_key: Vec<(u32, u32)> = by_vertex.iter().map(|&(v, f)| (key[v as usize], f)).collect();
+    by_key.sort_unstable();
+    by_key.dedup();
+    let range = |list: &[(u32, u32)], x: u32| {
+        let lo = list.partition_point(|e| e.0 < x);
+        let hi = list.partition_point(|e| e.0 <= x);
+        (lo, hi)
+    };
+
+    // Every corner's (input vertex, fan); FALLBACK_FAN where every triangle
+    // at its key is degenerate.
+    const FALLBACK_FAN: u32 = u32::MAX - 1;
+    let mut corner_fan = Vec::with_capacity(t);
+    let mut pairs: Vec<(u32, u8, u32, bool)> = Vec::with_capacity(nv); // (v, group, fan, borrowed)
+    for (tri, ix) in corners.iter().enumerate() {
+        let degenerate = tris[tri].group == u8::MAX;
+        let mut fs = [0u32; 3];
+        for k in 0..3 {
+            let v = ix[k] as u32;
+            let f = if !degenerate {
+                fan_of_root[root[3 * tri + k] as usize]
+            } else {
+                let (lo, hi) = range(&by_vertex, v);
+                let (klo, khi) = range(&by_key, key[v as usize]);
+                heaviest(&by_vertex[lo..hi])
+                    .or_else(|| heaviest(&by_key[klo..khi]))
+                    .unwrap_or(FALLBACK_FAN)
+            };
+            let g = if f == FALLBACK_FAN { 2 } else { fan_group[f as usize] };
+            pairs.push((v, g, f, degenerate));
+            fs[k] = f;
+        }
+        corner_fan.push(fs);
+    }
+    // Output vertices: the used (input vertex, fan) pairs in input-vertex
+    // order, the Δ > 0 side first, then fans in triangle order.
+    pairs.sort_unstable();
+    let mut out = VertexFrames::<S>::default();
+    let mut out_fan: Vec<u32> = Vec::new();
+    let mut borrowed: Vec<bool> = Vec::new();
+    for (i, &(v, _, f, b)) in pairs.iter().enumerate() {
+        let same = i > 0 && pairs[i - 1].0 == v && pairs[i - 1].2 == f;
+        if same {
+            let last = borrowed.len() - 1;
+            borrowed[last] |= b;
+        } else {
+            out.remap.push(v);
+            out_fan.push(f);
+            borrowed.push(b);
+        }
+    }
+    let slot_of = |v: u32, f: u32| {
+        let lo = out.remap.partition_point(|&x| x < v);
+        let hi = out.remap.partition_point(|&x| x <= v);
+        (lo..hi).find(|&i| out_fan[i] == f).unwrap_or(lo) as u32
+    };
     out.indices = corners
         .iter()
-        .zip(&corner_group)
-        .map(|(ix, gs)| [0, 1, 2].map(|k| slot[ix[k]][gs[k] as usize]))
+        .zip(&corner_fan)
+        .map(|(ix, fs)| [0, 1, 2].map(|k| slot_of(ix[k] as u32, fs[k])))
         .collect();
 
     let n_out = out.remap.len();
     out.dpds.reserve(n_out);
     for i in 0..n_out {
-        let v = out.remap[i] as usize;
-        let g = out_group[i];
-        let wk = weld[v] as usize;
-        let copies = slot[v].iter().filter(|&&s| s != NONE).count();
+        let v = out.remap[i];
+        let f = out_fan[i];
+        let copies = out.remap.partition_point(|&x| x <= v) - out.remap.partition_point(|&x| x < v);
         let mut st = VertexStatus(if copies > 1 { VertexStatus::SPLIT.0 } else { 0 });
-        let (dpds, dpdt, n, ba, sign) = if g < 2 {
-            let a = &acc[wk][g as usize];
+        let (dpds, dpdt, n, ba, sign) = if f != FALLBACK_FAN {
+            let a = &acc[f as usize];
             if borrowed[i] {
                 st.0 |= VertexStatus::BORROWED.0;
             }
@@ -439,11 +559,11 @@ pub fn from_triangle_frames<S: Real>(
                 scale(a.dpdt, inv),
                 n,
                 a.ba * inv,
-                if g == 0 { 1 } else { -1 },
+                if fan_group[f as usize] == 0 { 1 } else { -1 },
             )
         } else {
             st.0 |= VertexStatus::FALLBACK.0;
-            let f = &fb[wk];
+            let f = &fb[key[v as usize] as usize];
             let r = f.rows.map(|row| scale(row, 1.0 / f.count));
             match unit(r[2]) {
                 Some(n) => (r[0], r[1], n, 1.0, 1),
@@ -472,6 +592,20 @@ pub fn vertex_frames<S: Real>(
     position_ids: Option<&[u32]>,
     opts: &BatchOptions,
 ) -> Result<(VertexFrames<S>, Summary), BatchError> {
+    let pooling = Pooling {
+        position_ids,
+        normals: None,
+    };
+    vertex_frames_with(mesh, &pooling, opts)
+}
+
+/// [`vertex_frames`] with the pooling spelled out ([`Pooling`]: welded
+/// position ids and the file's normals).
+pub fn vertex_frames_with<S: Real>(
+    mesh: &MeshView<S>,
+    pooling: &Pooling<S>,
+    opts: &BatchOptions,
+) -> Result<(VertexFrames<S>, Summary), BatchError> {
     if opts.frame.mode != Mode::Direction {
         return Err(BatchError::BadParameter(
             "per-vertex frames average the rows of M (mode direction); mode vector is per triangle only".into(),
@@ -481,7 +615,7 @@ pub fn vertex_frames<S: Real>(
     let mut m = vec![[[S::from_f64(0.0); 3]; 3]; t];
     let mut st = vec![Status::OK; t];
     let summary = batch::frames(mesh, opts, &mut m, &mut st)?;
-    Ok((from_triangle_frames(mesh, position_ids, &m, &st)?, summary))
+    Ok((from_triangle_frames_with(mesh, pooling, &m, &st)?, summary))
 }
 
 /// Unit texture-space light directions per output vertex:

@@ -230,22 +230,16 @@ fn seams_are_respected_and_normal_splits_pooled() {
 
 #[test]
 fn angle_weighting() {
-    // Vertex 0 has a 90° corner in triangle A and a 45° corner in triangle B.
+    // Vertex 0 has a 90° corner in triangle A and a 45° corner in triangle B
+    // (adjacent across the edge 0–2).
     let p = [
         [0.0, 0.0, 0.0],
         [1.0, 0.0, 0.0],
         [0.0, 1.0, 0.0],
-        [-1.0, -1.0, 0.0],
-        [0.0, -1.0, 0.0],
+        [-1.0, 1.0, 0.0],
     ];
-    let c = [
-        [0.0, 0.0],
-        [1.0, 0.0],
-        [0.0, 1.0],
-        [-3.0, -1.0],
-        [0.0, -1.0],
-    ];
-    let ix = [[0u32, 1, 2], [0, 3, 4]];
+    let c = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [-3.0, 1.0]];
+    let ix = [[0u32, 1, 2], [0, 2, 3]];
     let mesh = MeshView {
         positions: &p,
         uvs: &c,
