@@ -1,0 +1,146 @@
+//! texspace's own per-vertex frames on every mesh in the shared data
+//! (issue 11 item 3), read by `texspace-mesh` as the CLI reads them: on every
+//! corner of every non-degenerate triangle the vertex's sign and the
+//! tangent's `w` follow that triangle's mirror group (sign of `Δ`), and a
+//! vertex used by one triangle only has exactly that triangle's frame.
+//! Skipped, with a message, where `../shared/data` is absent.
+
+use std::path::{Path, PathBuf};
+use texspace::vertex::{self, Pooling, VConvention};
+use texspace::{batch, BatchOptions, MeshView, Status};
+use texspace_mesh::{read_mesh, ReadOptions};
+
+fn shared_meshes() -> Option<PathBuf> {
+    let dir = match std::env::var_os("TEXSPACE_SHARED") {
+        Some(d) => PathBuf::from(d),
+        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"),
+    };
+    let m = dir.join("data/meshes");
+    if m.is_dir() {
+        Some(m)
+    } else {
+        eprintln!(
+            "SKIP: shared test data not found at {} (set TEXSPACE_SHARED to the folder holding data/meshes)",
+            m.display()
+        );
+        None
+    }
+}
+
+fn mesh_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    let mut entries: Vec<_> = std::fs::read_dir(dir).unwrap().flatten().map(|e| e.path()).collect();
+    entries.sort();
+    for p in entries {
+        if p.is_dir() {
+            mesh_files(&p, out);
+        } else if matches!(
+            p.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref(),
+            Some("obj" | "ply" | "glb" | "gltf")
+        ) {
+            out.push(p);
+        }
+    }
+}
+
+fn delta(c: [[f32; 2]; 3]) -> f32 {
+    let d0 = [c[1][0] - c[0][0], c[1][1] - c[0][1]];
+    let d1 = [c[2][0] - c[1][0], c[2][1] - c[1][1]];
+    d0[0] * d1[1] - d1[0] * d0[1]
+}
+
+#[test]
+fn w_follows_the_mirror_group_on_every_real_mesh() {
+    let Some(dir) = shared_meshes() else { return };
+    let mut files = Vec::new();
+    mesh_files(&dir, &mut files);
+    assert!(!files.is_empty(), "no meshes under {}", dir.display());
+    let opts = BatchOptions::default();
+    let mut checked = 0;
+    for path in &files {
+        let name = path.strip_prefix(&dir).unwrap().display().to_string();
+        let mesh = match read_mesh(path, &ReadOptions::default()) {
+            Ok(m) => m,
+            Err(e) => {
+                eprintln!("SKIP {name}: not readable as a mesh here: {e}");
+                continue;
+            }
+        };
+        if mesh.triangle_count() == 0 || mesh.uvs.len() != mesh.positions.len() {
+            eprintln!("SKIP {name}: no textured triangles");
+            continue;
+        }
+        let view = MeshView {
+            positions: &mesh.positions,
+            uvs: &mesh.uvs,
+            indices: Some(&mesh.indices),
+        };
+        let t = mesh.triangle_count();
+        let mut m = vec![[[0f32; 3]; 3]; t];
+        let mut st = vec![Status::OK; t];
+        batch::frames(&view, &opts, &mut m, &mut st).unwrap();
+        let normals = mesh.normals.as_deref();
+        let poolings = [
+            Pooling { position_ids: Some(&mesh.position_ids[..]), normals: None },
+            Pooling { position_ids: Some(&mesh.position_ids[..]), normals },
+        ];
+        for pooling in &poolings {
+            let v = vertex::from_triangle_frames_with(&view, pooling, &m, &st).unwrap();
+            let file_normals: Option<Vec<[f32; 3]>> =
+                normals.map(|ns| v.remap.iter().map(|&r| ns[r as usize]).collect());
+            let up = v.tangents(None, VConvention::Up);
+            let down = v.tangents(file_normals.as_deref(), VConvention::Down);
+            // How many corners each pooling key (welded position, uv bits,
+            // normal bits where pooled by normals) has: a key with one
+            // corner must have exactly that triangle's frame.
+            let key = |k: usize| {
+                let r = v.remap[k] as usize;
+                let n = pooling.normals.map_or([0; 3], |ns| ns[r].map(f32::to_bits));
+                (mesh.position_ids[r], mesh.uvs[r].map(f32::to_bits), n)
+            };
+            let mut uses = std::collections::HashMap::new();
+            for tri in &v.indices {
+                for &k in tri {
+                    *uses.entry(key(k as usize)).or_insert(0u32) += 1;
+                }
+            }
+            let mut bad = Vec::new();
+            for (tri, ix) in v.indices.iter().enumerate() {
+                if !st[tri].is_ok() {
+                    continue;
+                }
+                let d = delta(mesh.indices[tri].map(|i| mesh.uvs[i as usize]));
+                let sign = if d < 0.0 { -1i8 } else { 1 };
+                for &k in ix {
+                    let k = k as usize;
+                    if v.sign[k] != sign || up[k][3] != sign as f32 || down[k][3] != -sign as f32 {
+                        bad.push((tri, k, sign, v.sign[k], up[k][3], down[k][3]));
+                    }
+                    if uses[&key(k)] == 1 {
+                        let mv = v.matrix(k);
+                        for r in 0..3 {
+                            for c in 0..3 {
+                                let (a, b) = (mv[r][c], m[tri][r][c]);
+                                assert!(
+                                    (a - b).abs() <= 1e-5 * (1.0 + b.abs()),
+                                    "{name}: vertex {k} has one triangle ({tri}) but not its frame: {mv:?} vs {:?}",
+                                    m[tri]
+                                );
+                            }
+                        }
+                    }
+                }
+            }
+            assert!(
+                bad.is_empty(),
+                "{name} (normals {}): {} corners whose w contradicts their triangle's mirror group, e.g. \
+                 (triangle, vertex, sign of Δ, vertex sign, w up, w down) {:?}",
+                pooling.normals.is_some(),
+                bad.len(),
+                &bad[..bad.len().min(5)]
+            );
+        }
+        eprintln!("{name}: {t} triangles, w checked on every corner of every non-degenerate triangle");
+        checked += 1;
+    }
+    assert!(checked > 0, "no mesh was checked");
+}
