@@ -47,7 +47,7 @@ def test_mesh_without_uvs() -> None:
 
 
 def test_not_a_trimesh() -> None:
-    with pytest.raises(TypeError, match="mesh must be a trimesh.Trimesh, got Scene"):
+    with pytest.raises(ValueError, match="the scene has no geometry"):
         texspace.from_trimesh(trimesh.Scene())
-    with pytest.raises(TypeError, match="got dict"):
+    with pytest.raises(TypeError, match="mesh must be a trimesh.Trimesh or trimesh.Scene, got dict"):
         texspace.from_trimesh({"vertices": P})

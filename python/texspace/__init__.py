@@ -28,12 +28,21 @@ from ._api import (
     NormalScales,
     analyze,
     frames,
-    from_trimesh,
     inverse_transpose_point_matrices,
     lights,
     mesh_lights,
     point_matrices,
-    trimesh_arrays,
+)
+from ._trimesh import from_trimesh, trimesh_arrays
+from ._vertex import (
+    VERTEX_BORROWED,
+    VERTEX_FALLBACK,
+    VERTEX_OK,
+    VERTEX_SPLIT,
+    MikkTSpaceTangents,
+    VertexFrames,
+    mikktspace_tangents,
+    vertex_frames,
 )
 
 __version__ = "0.1.0"
@@ -56,4 +65,12 @@ __all__ = [
     "mesh_lights",
     "point_matrices",
     "trimesh_arrays",
+    "MikkTSpaceTangents",
+    "VertexFrames",
+    "VERTEX_OK",
+    "VERTEX_BORROWED",
+    "VERTEX_FALLBACK",
+    "VERTEX_SPLIT",
+    "mikktspace_tangents",
+    "vertex_frames",
 ]

@@ -50,12 +50,10 @@ __all__ = [
     "STATUS_OUT_OF_RANGE",
     "analyze",
     "frames",
-    "from_trimesh",
     "inverse_transpose_point_matrices",
     "lights",
     "mesh_lights",
     "point_matrices",
-    "trimesh_arrays",
 ]
 
 #: Relative tolerance of the isotropy test of Eq. 16–17 (see the Rust crate).
@@ -186,18 +184,27 @@ def _mode(mode: Any) -> str:
 def _threads(threads: Any) -> Optional[int]:
     if threads is None:
         return None
-    if isinstance(threads, bool):
-        raise TypeError("threads must be an int or None")
+    if _is_bool(threads):
+        raise TypeError(f"threads must be an int or None, got {type(threads).__name__}")
     n = operator.index(threads)
     if n < 1:
         raise ValueError(f"threads must be at least 1 (or None for all cores), got {n}")
     return n
 
 
+def _is_bool(x: Any) -> bool:
+    return isinstance(x, (bool, np.bool_))
+
+
+def _number(x: Any, name: str, what: str) -> float:
+    """A real number argument: bools (``True`` would pass as 1) and strings refused."""
+    if _is_bool(x) or isinstance(x, (str, bytes)) or x is None or not hasattr(x, "__float__"):
+        raise TypeError(f"{name} must be {what}, got {type(x).__name__}")
+    return float(x)
+
+
 def _depth(depth: Any) -> float:
-    if isinstance(depth, (str, bytes)) or depth is None:
-        raise TypeError(f"depth must be a positive number, got {type(depth).__name__}")
-    d = float(depth)
+    d = _number(depth, "depth", "a positive number")
     if not (np.isfinite(d) and d > 0):
         raise ValueError(f"depth must be a positive finite number, got {d}")
     return d
@@ -707,73 +714,8 @@ def analyze(
     (array([False]), array([False]), array([0], dtype=uint8))
     """
     p, c, ix, _t = _mesh(positions, uvs, indices)
-    tolerance = float(tol)
+    tolerance = _number(tol, "tol", "a finite number >= 0")
     n = _threads(threads)
     d = _native.analyze(p, c, ix, tolerance, n)
     scales = NormalScales(**{r: d.pop("scale_" + r) for r in RULES})
     return Analysis(normal_scales=scales, **d)
-
-
-# --------------------------------------------------------------- trimesh
-
-
-def trimesh_arrays(mesh: Any) -> Tuple[NDArray[np.float64], NDArray[np.float64], NDArray[Any]]:
-    """``(positions, uvs, indices)`` of a ``trimesh.Trimesh`` with texture coordinates.
-
-    ``mesh.vertices`` ``(V, 3)``, ``mesh.visual.uv`` ``(V, 2)`` and
-    ``mesh.faces`` ``(T, 3)``, as plain arrays for the other functions, e.g.
-    ``texspace.mesh_lights(*texspace.trimesh_arrays(mesh), directions=d)``.
-    trimesh is imported only when this is called.
-
-    Raises
-    ------
-    ImportError
-        trimesh is not installed.
-    TypeError
-        ``mesh`` is not a ``trimesh.Trimesh`` (a ``Scene`` must be merged
-        first, e.g. ``scene.to_mesh()``).
-    ValueError
-        The mesh has no texture coordinates, or not one per vertex.
-    """
-    try:
-        import trimesh
-    except ImportError as e:  # pragma: no cover - depends on the environment
-        raise ImportError("texspace.from_trimesh needs trimesh (pip install trimesh)") from e
-    if not isinstance(mesh, trimesh.Trimesh):
-        raise TypeError(f"mesh must be a trimesh.Trimesh, got {type(mesh).__name__}")
-    uv = getattr(mesh.visual, "uv", None)
-    if uv is None:
-        raise ValueError(
-            f"mesh has no texture coordinates (mesh.visual is {type(mesh.visual).__name__} "
-            "without uv): load a textured file, or set mesh.visual = trimesh.visual.TextureVisuals(uv=...)"
-        )
-    vertices = np.asarray(mesh.vertices, dtype=np.float64)
-    uvs = np.asarray(uv, dtype=np.float64)
-    if uvs.shape != (vertices.shape[0], 2):
-        raise ValueError(f"mesh.visual.uv must have shape (V, 2) = ({vertices.shape[0]}, 2), got {uvs.shape}")
-    return vertices, uvs, np.asarray(mesh.faces)
-
-
-def from_trimesh(mesh: Any, **kw: Any) -> Any:
-    """:func:`frames` of a ``trimesh.Trimesh``: ``frames(vertices, visual.uv, faces, **kw)``.
-
-    Keyword arguments go to :func:`frames` (``rule``, ``depth``, ``mode``,
-    ``out``, ``threads``, ``return_status``). Errors as
-    :func:`trimesh_arrays`.
-
-    Returns
-    -------
-    (T, 3, 3) float64
-        (and the ``(T,) uint8`` status with ``return_status=True``).
-
-    Examples
-    --------
-    >>> import trimesh, texspace
-    >>> mesh = trimesh.Trimesh([[0, 0, 0], [2, 0, 0], [0, 1, 0]], [[0, 1, 2]],
-    ...                        visual=trimesh.visual.TextureVisuals(uv=[[0, 0], [1, 0], [0, 1]]), process=False)
-    >>> texspace.from_trimesh(mesh, rule="lower")[0] + 0.0
-    array([[2., 0., 0.],
-           [0., 1., 0.],
-           [0., 0., 1.]])
-    """
-    return frames(*trimesh_arrays(mesh), **kw)

@@ -18,6 +18,8 @@ __all__ = [
     "point_matrices",
     "analyze",
     "normalize_rule",
+    "vertex_frames",
+    "mikktspace_tangents",
     "ISOTROPY_TOLERANCE",
     "RULES",
 ]
@@ -73,3 +75,19 @@ def analyze(
     threads: Optional[int],
 ) -> Dict[str, NDArray[Any]]: ...
 def normalize_rule(rule: object) -> Union[str, float]: ...
+def vertex_frames(
+    positions: NDArray[np.floating[Any]],
+    uvs: NDArray[np.floating[Any]],
+    indices: Optional[NDArray[np.uint32]],
+    normals: Optional[NDArray[np.floating[Any]]],
+    rule: Union[str, float],
+    depth: float,
+    mode: str,
+    threads: Optional[int],
+) -> Dict[str, NDArray[Any]]: ...
+def mikktspace_tangents(
+    positions: NDArray[np.float32],
+    normals: NDArray[np.float32],
+    uvs: NDArray[np.float32],
+    indices: Optional[NDArray[np.uint32]],
+) -> Dict[str, NDArray[Any]]: ...

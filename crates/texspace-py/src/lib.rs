@@ -12,134 +12,30 @@
 
 #![forbid(unsafe_code)]
 
+mod args;
+mod per_vertex;
+
+use args::{batch_error, byte_range, check_shape, chunked, first_non_finite, guard, non_finite_error, options, parse_threads, readonly, value_error, writable, write_status};
 use numpy::{Element, PyArray1, PyArrayMethods, PyReadonlyArray2, PyReadonlyArray3, PyReadwriteArray1, PyReadwriteArray3, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString, PyTuple};
+use pyo3::types::{PyDict, PyTuple};
 use texspace::affine::Mat4;
 use texspace::batch::{self, analyze_all};
-use texspace::{BatchError, BatchOptions, FrameOptions, Lights, MeshView, Mode, NormalScale, Real, Status};
+use texspace::{BatchError, BatchOptions, Lights, MeshView, NormalScale, Real, Status};
 
 /// The precisions the package computes in.
 trait Float: Real + Element {}
 impl Float for f32 {}
 impl Float for f64 {}
 
-fn value_error(msg: impl Into<String>) -> PyErr {
-    PyValueError::new_err(msg.into())
-}
-
-/// `BatchError` as the Python exception SPEC §6 asks for.
-fn batch_error(e: BatchError) -> PyErr {
-    match e {
-        BatchError::IndexOutOfRange { triangle, corner, index, vertices } => value_error(index_message(triangle, corner, index as i128, vertices)),
-        BatchError::ThreadPool(_) => PyRuntimeError::new_err(e.to_string()),
-        other => value_error(other.to_string()),
-    }
-}
-
-/// The one wording of an out-of-range index (the Python half uses the same).
-fn index_message(triangle: usize, corner: usize, index: i128, vertices: usize) -> String {
-    format!("indices[{triangle}, {corner}] = {index} is out of range: triangle {triangle}, corner {corner} must index one of the {vertices} vertices (0 <= index < {vertices})")
-}
-
-/// Parse `rule`: a name of SPEC §4's table or a positive finite number.
-fn parse_rule(rule: &Bound<'_, PyAny>) -> PyResult<NormalScale> {
-    if let Ok(s) = rule.downcast::<PyString>() {
-        let s = s.to_cow()?;
-        return s.parse::<NormalScale>().map_err(|e| value_error(format!("rule: {e}")));
-    }
-    let is_bool = rule.is_instance_of::<PyBool>();
-    let is_number = rule.is_instance_of::<PyFloat>() || rule.is_instance_of::<PyInt>() || rule.hasattr("__float__")?;
-    if is_number && !is_bool {
-        let k: f64 = rule.extract()?;
-        if k.is_finite() && k > 0.0 {
-            return Ok(NormalScale::Fixed(k));
-        }
-        return Err(value_error(format!("rule: a fixed normal scale must be positive and finite, got {k}")));
-    }
-    Err(PyTypeError::new_err(format!(
-        "rule must be a rule name (str) or a positive number, got {}",
-        rule.get_type().name()?
-    )))
-}
-
-fn parse_mode(mode: &str) -> PyResult<Mode> {
-    match mode.trim().to_ascii_lowercase().as_str() {
-        "direction" => Ok(Mode::Direction),
-        "vector" => Ok(Mode::Vector),
-        _ => Err(value_error(format!("mode must be \"direction\" (M, the paper's matrix) or \"vector\" (B), got {mode:?}"))),
-    }
-}
-
-fn parse_threads(threads: Option<usize>) -> PyResult<Option<usize>> {
-    match threads {
-        Some(0) => Err(value_error("threads must be at least 1 (or None for all cores)")),
-        t => Ok(t),
-    }
-}
-
-fn options(rule: &Bound<'_, PyAny>, depth: f64, mode: &str, threads: Option<usize>) -> PyResult<BatchOptions> {
-    let frame = FrameOptions { rule: parse_rule(rule)?, depth, mode: parse_mode(mode)? };
-    if !(depth.is_finite() && depth > 0.0) {
-        return Err(value_error(format!("depth must be a positive finite number, got {depth}")));
-    }
-    Ok(BatchOptions { frame, threads: parse_threads(threads)?, ..Default::default() })
-}
-
 /// A C-contiguous 2-D array of `S` with `width` columns, as rows.
 fn rows<'a, S: Element, const W: usize>(a: &'a PyReadonlyArray2<'_, S>, name: &str) -> PyResult<&'a [[S; W]]> {
     let shape = a.shape();
-    if shape[1] != W {
+    if shape.get(1) != Some(&W) {
         return Err(value_error(format!("{name} must have shape (n, {W}), got {shape:?}")));
     }
     let flat = a.as_slice().map_err(|_| value_error(format!("{name} must be C-contiguous")))?;
     Ok(flat.as_chunks::<W>().0)
-}
-
-fn extract<'py, T: FromPyObject<'py>>(obj: &Bound<'py, PyAny>, name: &str, what: &str) -> PyResult<T> {
-    obj.extract::<T>().map_err(|_| {
-        let got = describe(obj);
-        PyTypeError::new_err(format!("{name} must be {what}, got {got}"))
-    })
-}
-
-fn describe(obj: &Bound<'_, PyAny>) -> String {
-    match obj.downcast::<numpy::PyUntypedArray>() {
-        Ok(a) => format!(
-            "a {} array of shape {:?}{}{}",
-            a.dtype(),
-            a.shape(),
-            if a.is_c_contiguous() { "" } else { ", not C-contiguous" },
-            if a.readonly_flag() { ", read-only" } else { "" }
-        ),
-        Err(_) => obj.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "an object".into()),
-    }
-}
-
-trait ReadonlyFlag {
-    fn readonly_flag(&self) -> bool;
-}
-impl ReadonlyFlag for Bound<'_, numpy::PyUntypedArray> {
-    fn readonly_flag(&self) -> bool {
-        self.getattr("flags").and_then(|f| f.getattr("writeable")).and_then(|w| w.extract::<bool>()).map(|w| !w).unwrap_or(false)
-    }
-}
-
-/// The first row holding a NaN or an infinity.
-fn first_non_finite<S: Real, const W: usize>(rows: &[[S; W]]) -> Option<usize> {
-    rows.iter().position(|r| !r.iter().all(|v| v.to_f64().is_finite()))
-}
-
-fn non_finite_error<S: Real, const W: usize>(name: &str, rows: &[[S; W]], i: usize) -> PyErr {
-    // Python's spelling of the values (nan, inf, -inf, 0.0).
-    let py = |v: f64| match v {
-        v if v.is_nan() => "nan".to_string(),
-        v if v.is_infinite() => (if v > 0.0 { "inf" } else { "-inf" }).to_string(),
-        v => format!("{v:?}"),
-    };
-    let r: Vec<String> = rows[i].iter().map(|v| py(v.to_f64())).collect();
-    value_error(format!("{name} row {i} is not finite: ({}); every value must be finite (SPEC §6)", r.join(", ")))
 }
 
 /// Borrowed mesh arrays of one precision.
@@ -153,10 +49,19 @@ impl<'py, S: Float> Input<'py, S> {
     fn new(positions: &Bound<'py, PyAny>, uvs: &Bound<'py, PyAny>, indices: Option<&Bound<'py, PyAny>>) -> PyResult<Self> {
         let what = format!("a C-contiguous {} array", S::NAME);
         Ok(Input {
-            positions: extract(positions, "positions", &format!("{what} of shape (V, 3)"))?,
-            uvs: extract(uvs, "uvs", &format!("{what} of shape (V, 2)"))?,
-            indices: indices.map(|i| extract(i, "indices", "a C-contiguous uint32 array of shape (T, 3)")).transpose()?,
+            positions: readonly(positions, "positions", &format!("{what} of shape (V, 3)"))?,
+            uvs: readonly(uvs, "uvs", &format!("{what} of shape (V, 2)"))?,
+            indices: indices.map(|i| readonly(i, "indices", "a C-contiguous uint32 array of shape (T, 3)")).transpose()?,
         })
+    }
+
+    /// The inputs' names and memory, for the overlap check of outputs.
+    fn ranges(&self) -> Vec<(&'static str, (usize, usize))> {
+        let mut r = vec![("positions", byte_range(&self.positions)), ("uvs", byte_range(&self.uvs))];
+        if let Some(i) = &self.indices {
+            r.push(("indices", byte_range(i)));
+        }
+        r
     }
 
     /// The mesh view and its triangle count, after the checks every entry
@@ -181,33 +86,37 @@ impl<'py, S: Float> Input<'py, S> {
     }
 }
 
-fn out_array<'py, T: FromPyObject<'py>>(obj: &Bound<'py, PyAny>, name: &str, what: &str) -> PyResult<T> {
-    obj.extract::<T>().map_err(|_| value_error(format!("{name} must be {what}, got {}", describe(obj))))
-}
-
-fn check_shape(name: &str, got: &[usize], want: &[usize]) -> PyResult<()> {
-    if got != want {
-        return Err(value_error(format!("{name} must have shape {want:?}, got {got:?}")));
+/// Triangles `a..b` of a mesh as a mesh of their own.
+fn sub_mesh<'m, S>(mesh: &MeshView<'m, S>, a: usize, b: usize) -> MeshView<'m, S> {
+    match mesh.indices {
+        Some(ix) => MeshView { positions: mesh.positions, uvs: mesh.uvs, indices: ix.get(a..b) },
+        None => MeshView { positions: mesh.positions.get(3 * a..3 * b).unwrap_or(&[]), uvs: mesh.uvs.get(3 * a..3 * b).unwrap_or(&[]), indices: None },
     }
-    Ok(())
 }
 
-fn write_status(dst: &mut PyReadwriteArray1<'_, u8>, src: &[Status]) -> PyResult<()> {
-    let d = dst.as_slice_mut().map_err(|_| value_error("status must be C-contiguous"))?;
-    for (d, s) in d.iter_mut().zip(src) {
-        *d = s.0;
+/// An error of [`sub_mesh`] `a..` renumbered to the whole mesh's triangles.
+fn shifted(e: BatchError, a: usize) -> BatchError {
+    match e {
+        BatchError::IndexOutOfRange { triangle, corner, index, vertices } => BatchError::IndexOutOfRange { triangle: triangle + a, corner, index, vertices },
+        other => other,
     }
-    Ok(())
 }
 
-fn status_array<'py>(obj: &Bound<'py, PyAny>, t: usize) -> PyResult<PyReadwriteArray1<'py, u8>> {
-    let s: PyReadwriteArray1<u8> = out_array(obj, "status", "a writable uint8 array")?;
+fn status_array<'py>(obj: &Bound<'py, PyAny>, t: usize, inputs: &[(&str, (usize, usize))]) -> PyResult<PyReadwriteArray1<'py, u8>> {
+    let s: PyReadwriteArray1<u8> = writable(obj, "status", "a writable uint8 array", inputs)?;
     check_shape("status", s.shape(), &[t])?;
     Ok(s)
 }
 
 fn is_f32(positions: &Bound<'_, PyAny>) -> bool {
     positions.downcast::<numpy::PyArray2<f32>>().is_ok()
+}
+
+/// `out` `(T, …)` of `S`, checked, not overlapping `inputs`.
+fn out3<'py, S: Float>(out: &Bound<'py, PyAny>, shape: [usize; 3], inputs: &[(&str, (usize, usize))]) -> PyResult<PyReadwriteArray3<'py, S>> {
+    let o: PyReadwriteArray3<S> = writable(out, "out", &format!("a writable C-contiguous {} array of shape ({}, {}, {})", S::NAME, shape[0], shape[1], shape[2]), inputs)?;
+    check_shape("out", o.shape(), &shape)?;
+    Ok(o)
 }
 
 // ---------------------------------------------------------------- frames
@@ -223,16 +132,15 @@ fn frames_impl<S: Float>(
 ) -> PyResult<()> {
     let input = Input::<S>::new(positions, uvs, indices)?;
     let (mesh, t) = input.view(py)?;
-    let mut o: PyReadwriteArray3<S> = out_array(out, "out", &format!("a writable C-contiguous {} array of shape ({t}, 3, 3)", S::NAME))?;
-    check_shape("out", o.shape(), &[t, 3, 3])?;
-    let mut st = status_array(status, t)?;
+    let mut inputs = input.ranges();
+    let mut o = out3::<S>(out, [t, 3, 3], &inputs)?;
+    inputs.push(("out", byte_range(&o)));
+    let mut st = status_array(status, t, &inputs)?;
     let flat = o.as_slice_mut().map_err(|_| value_error("out must be C-contiguous"))?;
     let m = flat.as_chunks_mut::<3>().0.as_chunks_mut::<3>().0;
-    let s = py.allow_threads(|| {
-        let mut s = vec![Status::OK; t];
-        batch::frames(&mesh, &opts, m, &mut s).map(|_| s)
-    });
-    write_status(&mut st, &s.map_err(batch_error)?)
+    let mut s = vec![Status::OK; t];
+    chunked(py, t, opts.threads, 1, |a, b| batch::frames_range(&mesh, &opts, a, &mut m[a..b], &mut s[a..b]).map(|_| ()))?.map_err(batch_error)?;
+    write_status(&mut st, &s)
 }
 
 /// Frames `M` (or `B`) of every triangle into `out` `(T, 3, 3)` and their
@@ -248,16 +156,18 @@ fn frames(
     out: &Bound<'_, PyAny>,
     status: &Bound<'_, PyAny>,
     rule: &Bound<'_, PyAny>,
-    depth: f64,
+    depth: &Bound<'_, PyAny>,
     mode: &str,
-    threads: Option<usize>,
+    threads: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<()> {
-    let opts = options(rule, depth, mode, threads)?;
-    if is_f32(positions) {
-        frames_impl::<f32>(py, positions, uvs, indices, out, status, opts)
-    } else {
-        frames_impl::<f64>(py, positions, uvs, indices, out, status, opts)
-    }
+    guard(|| {
+        let opts = options(rule, depth, mode, threads)?;
+        if is_f32(positions) {
+            frames_impl::<f32>(py, positions, uvs, indices, out, status, opts)
+        } else {
+            frames_impl::<f64>(py, positions, uvs, indices, out, status, opts)
+        }
+    })
 }
 
 // ---------------------------------------------------------------- lights
@@ -277,7 +187,7 @@ fn mesh_lights_impl<S: Float>(
     let input = Input::<S>::new(positions, uvs, indices)?;
     let (mesh, t) = input.view(py)?;
     let name = if point { "points" } else { "directions" };
-    let la: PyReadonlyArray2<S> = extract(lights, name, &format!("a C-contiguous {} array of shape (N, 3)", S::NAME))?;
+    let la: PyReadonlyArray2<S> = readonly(lights, name, &format!("a C-contiguous {} array of shape (N, 3)", S::NAME))?;
     let l = rows::<S, 3>(&la, name)?;
     if let Some(i) = first_non_finite(l) {
         return Err(non_finite_error(name, l, i));
@@ -288,17 +198,17 @@ fn mesh_lights_impl<S: Float>(
         }
     }
     let n = l.len();
-    let mut o: PyReadwriteArray3<S> = out_array(out, "out", &format!("a writable C-contiguous {} array of shape ({t}, {n}, 3)", S::NAME))?;
-    check_shape("out", o.shape(), &[t, n, 3])?;
-    let mut st = status_array(status, t)?;
+    let mut inputs = input.ranges();
+    inputs.push((name, byte_range(&la)));
+    let mut o = out3::<S>(out, [t, n, 3], &inputs)?;
+    inputs.push(("out", byte_range(&o)));
+    let mut st = status_array(status, t, &inputs)?;
     let flat = o.as_slice_mut().map_err(|_| value_error("out must be C-contiguous"))?;
     let dst = flat.as_chunks_mut::<3>().0;
     let ls = if point { Lights::Point(l) } else { Lights::Directional(l) };
-    let s = py.allow_threads(|| {
-        let mut s = vec![Status::OK; t];
-        batch::lights(&mesh, &opts, ls, dst, &mut s).map(|_| s)
-    });
-    write_status(&mut st, &s.map_err(batch_error)?)
+    let mut s = vec![Status::OK; t];
+    chunked(py, t, opts.threads, n.max(1), |a, b| batch::lights_range(&mesh, &opts, ls, a, &mut dst[a * n..b * n], &mut s[a..b]).map(|_| ()))?.map_err(batch_error)?;
+    write_status(&mut st, &s)
 }
 
 /// Unit texture-space light directions of every triangle and light into
@@ -316,28 +226,30 @@ fn mesh_lights(
     out: &Bound<'_, PyAny>,
     status: &Bound<'_, PyAny>,
     rule: &Bound<'_, PyAny>,
-    depth: f64,
+    depth: &Bound<'_, PyAny>,
     mode: &str,
-    threads: Option<usize>,
+    threads: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<()> {
-    let opts = options(rule, depth, mode, threads)?;
-    if is_f32(positions) {
-        mesh_lights_impl::<f32>(py, positions, uvs, indices, lights, point, out, status, opts)
-    } else {
-        mesh_lights_impl::<f64>(py, positions, uvs, indices, lights, point, out, status, opts)
-    }
+    guard(|| {
+        let opts = options(rule, depth, mode, threads)?;
+        if is_f32(positions) {
+            mesh_lights_impl::<f32>(py, positions, uvs, indices, lights, point, out, status, opts)
+        } else {
+            mesh_lights_impl::<f64>(py, positions, uvs, indices, lights, point, out, status, opts)
+        }
+    })
 }
 
 fn transform_impl<S: Float>(py: Python<'_>, frames: &Bound<'_, PyAny>, directions: &Bound<'_, PyAny>, out: &Bound<'_, PyAny>) -> PyResult<()> {
-    let fa: PyReadonlyArray3<S> = extract(frames, "frames", &format!("a C-contiguous {} array of shape (T, 3, 3)", S::NAME))?;
+    let fa: PyReadonlyArray3<S> = readonly(frames, "frames", &format!("a C-contiguous {} array of shape (T, 3, 3)", S::NAME))?;
     let shape = fa.shape();
-    if shape[1] != 3 || shape[2] != 3 {
+    if shape.len() != 3 || shape[1] != 3 || shape[2] != 3 {
         return Err(value_error(format!("frames must have shape (T, 3, 3), got {shape:?}")));
     }
     let t = shape[0];
     let ff = fa.as_slice().map_err(|_| value_error("frames must be C-contiguous"))?;
     let m = ff.as_chunks::<3>().0;
-    let da: PyReadonlyArray2<S> = extract(directions, "directions", &format!("a C-contiguous {} array of shape (N, 3)", S::NAME))?;
+    let da: PyReadonlyArray2<S> = readonly(directions, "directions", &format!("a C-contiguous {} array of shape (N, 3)", S::NAME))?;
     let l = rows::<S, 3>(&da, "directions")?;
     if let Some(i) = first_non_finite(l) {
         return Err(non_finite_error("directions", l, i));
@@ -350,29 +262,33 @@ fn transform_impl<S: Float>(py: Python<'_>, frames: &Bound<'_, PyAny>, direction
     }
     let m = m.as_chunks::<3>().0;
     let n = l.len();
-    let mut o: PyReadwriteArray3<S> = out_array(out, "out", &format!("a writable C-contiguous {} array of shape ({t}, {n}, 3)", S::NAME))?;
-    check_shape("out", o.shape(), &[t, n, 3])?;
+    let inputs = [("frames", byte_range(&fa)), ("directions", byte_range(&da))];
+    let mut o = out3::<S>(out, [t, n, 3], &inputs)?;
     let flat = o.as_slice_mut().map_err(|_| value_error("out must be C-contiguous"))?;
     let dst = flat.as_chunks_mut::<3>().0;
-    py.allow_threads(|| {
-        if n > 0 {
-            for (mi, d) in m.iter().zip(dst.chunks_mut(n)) {
-                texspace::kernel::lights_folded(mi, l, d);
-            }
+    if n == 0 {
+        return Ok(());
+    }
+    let r: Result<(), BatchError> = chunked(py, t, Some(1), n, |a, b| {
+        for (mi, d) in m[a..b].iter().zip(dst[a * n..b * n].chunks_mut(n)) {
+            texspace::kernel::lights_folded(mi, l, d);
         }
-    });
-    Ok(())
+        Ok(())
+    })?;
+    r.map_err(batch_error)
 }
 
 /// `out[t, i] = normalise(frames[t] · directions[i])`. See `texspace.lights`.
 #[pyfunction]
 #[pyo3(signature = (frames, directions, out))]
 fn transform_lights(py: Python<'_>, frames: &Bound<'_, PyAny>, directions: &Bound<'_, PyAny>, out: &Bound<'_, PyAny>) -> PyResult<()> {
-    if frames.downcast::<numpy::PyArray3<f32>>().is_ok() {
-        transform_impl::<f32>(py, frames, directions, out)
-    } else {
-        transform_impl::<f64>(py, frames, directions, out)
-    }
+    guard(|| {
+        if frames.downcast::<numpy::PyArray3<f32>>().is_ok() {
+            transform_impl::<f32>(py, frames, directions, out)
+        } else {
+            transform_impl::<f64>(py, frames, directions, out)
+        }
+    })
 }
 
 // ---------------------------------------------------------------- affine
@@ -390,17 +306,18 @@ fn point_impl<S: Float>(
 ) -> PyResult<()> {
     let input = Input::<S>::new(positions, uvs, indices)?;
     let (mesh, t) = input.view(py)?;
-    let mut o: PyReadwriteArray3<S> = out_array(out, "out", &format!("a writable C-contiguous {} array of shape ({t}, 4, 4)", S::NAME))?;
-    check_shape("out", o.shape(), &[t, 4, 4])?;
-    let mut st = status_array(status, t)?;
+    let mut inputs = input.ranges();
+    let mut o = out3::<S>(out, [t, 4, 4], &inputs)?;
+    inputs.push(("out", byte_range(&o)));
+    let mut st = status_array(status, t, &inputs)?;
     let flat = o.as_slice_mut().map_err(|_| value_error("out must be C-contiguous"))?;
     let dst: &mut [Mat4<S>] = flat.as_chunks_mut::<4>().0.as_chunks_mut::<4>().0;
-    let s = py.allow_threads(|| -> Result<Vec<Status>, BatchError> {
-        let mut s = vec![Status::OK; t];
-        texspace::batch::point_matrices(&mesh, &opts, inverse_transpose, dst, &mut s)?;
-        Ok(s)
-    });
-    write_status(&mut st, &s.map_err(batch_error)?)
+    let mut s = vec![Status::OK; t];
+    chunked(py, t, opts.threads, 2, |a, b| {
+        texspace::batch::point_matrices(&sub_mesh(&mesh, a, b), &opts, inverse_transpose, &mut dst[a..b], &mut s[a..b]).map(|_| ()).map_err(|e| shifted(e, a))
+    })?
+    .map_err(batch_error)?;
+    write_status(&mut st, &s)
 }
 
 /// `A` of Eq. 5 (or `(A⁻¹)ᵀ`) of every triangle into `out` `(T, 4, 4)`.
@@ -416,16 +333,18 @@ fn point_matrices(
     out: &Bound<'_, PyAny>,
     status: &Bound<'_, PyAny>,
     rule: &Bound<'_, PyAny>,
-    depth: f64,
+    depth: &Bound<'_, PyAny>,
     inverse_transpose: bool,
-    threads: Option<usize>,
+    threads: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<()> {
-    let opts = options(rule, depth, "direction", threads)?;
-    if is_f32(positions) {
-        point_impl::<f32>(py, positions, uvs, indices, out, status, opts, inverse_transpose)
-    } else {
-        point_impl::<f64>(py, positions, uvs, indices, out, status, opts, inverse_transpose)
-    }
+    guard(|| {
+        let opts = options(rule, depth, "direction", threads)?;
+        if is_f32(positions) {
+            point_impl::<f32>(py, positions, uvs, indices, out, status, opts, inverse_transpose)
+        } else {
+            point_impl::<f64>(py, positions, uvs, indices, out, status, opts, inverse_transpose)
+        }
+    })
 }
 
 // ---------------------------------------------------------------- analysis
@@ -440,7 +359,13 @@ fn analyze_impl<'py, S: Float>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let input = Input::<S>::new(positions, uvs, indices)?;
     let (mesh, t) = input.view(py)?;
-    let all = py.allow_threads(|| analyze_all(&mesh, tol, threads)).map_err(batch_error)?;
+    let mut all = Vec::new();
+    all.try_reserve_exact(t).map_err(|_| pyo3::exceptions::PyMemoryError::new_err(format!("analyze: cannot allocate the analysis of {t} triangles")))?;
+    chunked(py, t, threads, 4, |a, b| {
+        all.extend(analyze_all(&sub_mesh(&mesh, a, b), tol, threads).map_err(|e| shifted(e, a))?);
+        Ok::<(), BatchError>(())
+    })?
+    .map_err(batch_error)?;
     let d = PyDict::new(py);
     macro_rules! column {
         ($name:literal, $f:expr) => {
@@ -487,27 +412,32 @@ fn analyze<'py>(
     positions: &Bound<'py, PyAny>,
     uvs: &Bound<'py, PyAny>,
     indices: Option<&Bound<'py, PyAny>>,
-    tol: f64,
-    threads: Option<usize>,
+    tol: &Bound<'py, PyAny>,
+    threads: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    if !(tol.is_finite() && tol >= 0.0) {
-        return Err(value_error(format!("tol must be a finite number >= 0, got {tol}")));
-    }
-    let threads = parse_threads(threads)?;
-    if is_f32(positions) {
-        analyze_impl::<f32>(py, positions, uvs, indices, tol, threads)
-    } else {
-        analyze_impl::<f64>(py, positions, uvs, indices, tol, threads)
-    }
+    guard(|| {
+        let tol = args::number(tol, "tol", "a finite number >= 0")?;
+        if !(tol.is_finite() && tol >= 0.0) {
+            return Err(value_error(format!("tol must be a finite number >= 0, got {tol}")));
+        }
+        let threads = parse_threads(threads)?;
+        if is_f32(positions) {
+            analyze_impl::<f32>(py, positions, uvs, indices, tol, threads)
+        } else {
+            analyze_impl::<f64>(py, positions, uvs, indices, tol, threads)
+        }
+    })
 }
 
 /// The canonical spelling of a rule (`"estimate"`, …) or the fixed value
 /// as a float: lets the Python half validate `rule` before allocating.
 #[pyfunction]
 fn normalize_rule(py: Python<'_>, rule: &Bound<'_, PyAny>) -> PyResult<PyObject> {
-    Ok(match parse_rule(rule)? {
-        NormalScale::Fixed(k) => k.into_pyobject(py)?.into_any().unbind(),
-        r => r.name().into_pyobject(py)?.into_any().unbind(),
+    guard(|| {
+        Ok(match args::parse_rule(rule)? {
+            NormalScale::Fixed(k) => k.into_pyobject(py)?.into_any().unbind(),
+            r => r.name().into_pyobject(py)?.into_any().unbind(),
+        })
     })
 }
 
@@ -520,6 +450,8 @@ fn _texspace(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(point_matrices, m)?)?;
     m.add_function(wrap_pyfunction!(analyze, m)?)?;
     m.add_function(wrap_pyfunction!(normalize_rule, m)?)?;
+    m.add_function(wrap_pyfunction!(per_vertex::vertex_frames, m)?)?;
+    m.add_function(wrap_pyfunction!(per_vertex::mikktspace_tangents, m)?)?;
     m.add("ISOTROPY_TOLERANCE", texspace::ISOTROPY_TOLERANCE)?;
     m.add("RULES", PyTuple::new(m.py(), NormalScale::NAMED.iter().map(|r| r.name()))?)?;
     Ok(())
