@@ -138,8 +138,9 @@ def test_input_being_written_by_another_thread() -> None:
             texspace.frames(p, c, out=out, threads=1)
             outcomes.append("writer ok")
         except ValueError as e:  # the reader borrowed it first
-            assert "out is in use by another texspace call" in str(e), e
-            outcomes.append("writer value-error")
+            outcomes.append("writer value-error" if "out is in use by another texspace call" in str(e) else f"writer: {e!r}")
+        except BaseException as e:  # noqa: BLE001 - a PanicException is what this test catches
+            outcomes.append(f"writer base: {type(e).__name__}: {e}")
 
     w = threading.Thread(target=writer)
     w.start()
@@ -154,7 +155,9 @@ def test_input_being_written_by_another_thread() -> None:
             w.join()
             pytest.fail(f"{type(e).__name__}: {e}")
     w.join()
-    assert outcomes
+    bad = [o for o in outcomes if o not in ("ok", "value-error", "writer ok", "writer value-error")]
+    assert not bad, bad
+    assert any(o.startswith("writer") for o in outcomes)
 
 
 # ------------------------------------------------------------- bools

@@ -21,6 +21,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use texspace::affine::Mat4;
 use texspace::batch::{self, analyze_all};
+use texspace::batch::Stores;
 use texspace::{BatchError, BatchOptions, Lights, MeshView, NormalScale, Real, Status};
 
 /// The precisions the package computes in.
@@ -86,6 +87,14 @@ impl<'py, S: Float> Input<'py, S> {
     }
 }
 
+/// The stores the whole call would use (streaming for a large output), fixed
+/// before the call is cut into chunks: a chunk alone is below the
+/// streaming threshold and would otherwise go through the cache.
+fn whole_call_stores(mut opts: BatchOptions, out_bytes: usize) -> BatchOptions {
+    opts.stores = if opts.stores.streams(out_bytes) { Stores::Streaming } else { Stores::Cached };
+    opts
+}
+
 /// Triangles `a..b` of a mesh as a mesh of their own.
 fn sub_mesh<'m, S>(mesh: &MeshView<'m, S>, a: usize, b: usize) -> MeshView<'m, S> {
     match mesh.indices {
@@ -138,6 +147,7 @@ fn frames_impl<S: Float>(
     let mut st = status_array(status, t, &inputs)?;
     let flat = o.as_slice_mut().map_err(|_| value_error("out must be C-contiguous"))?;
     let m = flat.as_chunks_mut::<3>().0.as_chunks_mut::<3>().0;
+    let opts = whole_call_stores(opts, core::mem::size_of_val(m));
     let mut s = vec![Status::OK; t];
     chunked(py, t, opts.threads, 1, |a, b| batch::frames_range(&mesh, &opts, a, &mut m[a..b], &mut s[a..b]).map(|_| ()))?.map_err(batch_error)?;
     write_status(&mut st, &s)
@@ -206,6 +216,7 @@ fn mesh_lights_impl<S: Float>(
     let flat = o.as_slice_mut().map_err(|_| value_error("out must be C-contiguous"))?;
     let dst = flat.as_chunks_mut::<3>().0;
     let ls = if point { Lights::Point(l) } else { Lights::Directional(l) };
+    let opts = whole_call_stores(opts, core::mem::size_of_val(dst));
     let mut s = vec![Status::OK; t];
     chunked(py, t, opts.threads, n.max(1), |a, b| batch::lights_range(&mesh, &opts, ls, a, &mut dst[a * n..b * n], &mut s[a..b]).map(|_| ()))?.map_err(batch_error)?;
     write_status(&mut st, &s)

@@ -93,7 +93,7 @@ pub(crate) fn fans(tris: &[FanTriangle]) -> Vec<u32> {
                 let cos = a.normal[0] * b.normal[0]
                     + a.normal[1] * b.normal[1]
                     + a.normal[2] * b.normal[2];
-                if ta == tb || a.group != b.group || !(cos >= HARD_EDGE_COSINE) {
+                if ta == tb || a.group != b.group || cos.is_nan() || cos < HARD_EDGE_COSINE {
                     continue;
                 }
                 for key in [edges[i].0, edges[i].1] {
