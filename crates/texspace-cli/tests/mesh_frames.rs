@@ -208,9 +208,15 @@ fn per_vertex_output_never_mixes_signs() {
         assert!(status[k] == 0 || status[k] == 4, "spot has no degenerate triangles: status {}", status[k]);
     }
     assert!(mirrored_vertices > 0);
-    // Splits come in pairs of copies of one input vertex.
-    let split = status.iter().filter(|&&s| s & 4 != 0).count();
-    assert_eq!(split, 2 * (n - m.vertex_count()));
+    // The split flag marks exactly the copies of input vertices that have
+    // several (one per fan: a mirror boundary, or fans not joined by an edge).
+    let mut copies = std::collections::HashMap::new();
+    for &r in &remap {
+        *copies.entry(r).or_insert(0usize) += 1;
+    }
+    for k in 0..n {
+        assert_eq!(status[k] & 4 != 0, copies[&remap[k]] > 1, "vertex {k}");
+    }
 }
 
 /// Minimal GLB reader for the tests: the JSON and a float accessor by name.
