@@ -51,3 +51,39 @@ def test_not_a_trimesh() -> None:
         texspace.from_trimesh(trimesh.Scene())
     with pytest.raises(TypeError, match="mesh must be a trimesh.Trimesh or trimesh.Scene, got dict"):
         texspace.from_trimesh({"vertices": P})
+
+
+def test_scene_with_several_geometries() -> None:
+    """A trimesh.Scene: every geometry, concatenated; local by default, node
+    transforms with world=True (winding reversed under a mirroring one)."""
+    a = textured()
+    b = trimesh.Trimesh(P * 3 + 1, F[::-1], visual=trimesh.visual.TextureVisuals(uv=C[::-1].copy()), process=False)
+    scene = trimesh.Scene()
+    shift = np.eye(4)
+    shift[:3, 3] = [5, 0, 0]
+    mirror = np.diag([-1.0, 1.0, 1.0, 1.0])
+    scene.add_geometry(a, geom_name="a", node_name="na", transform=shift)
+    scene.add_geometry(b, geom_name="b", node_name="nb", transform=mirror)
+    p, c, f = texspace.trimesh_arrays(scene)
+    np.testing.assert_array_equal(p, np.concatenate([P, P * 3 + 1]))
+    np.testing.assert_array_equal(c, np.concatenate([C, C[::-1]]))
+    np.testing.assert_array_equal(f, np.concatenate([F, F[::-1] + 4]))
+    m = texspace.from_trimesh(scene)
+    np.testing.assert_array_equal(m[:2], texspace.frames(P, C, F))
+    np.testing.assert_array_equal(m[2:], texspace.frames(P * 3 + 1, C[::-1], F[::-1]))
+    # World space: positions moved by each node; the mirrored instance keeps
+    # its normals pointing out (winding reversed), so its frames' third rows
+    # are the mirror images of the local ones.
+    pw, cw, fw = texspace.trimesh_arrays(scene, world=True)
+    np.testing.assert_allclose(pw[:4], P + [5, 0, 0])
+    np.testing.assert_allclose(pw[4:], (P * 3 + 1) * [-1, 1, 1])
+    np.testing.assert_array_equal(fw[2:], F[::-1][:, ::-1] + 4)
+    mw = texspace.from_trimesh(scene, world=True)
+    np.testing.assert_allclose(mw[:2], m[:2], atol=1e-12)
+    local_n = m[2:, 2] / np.linalg.norm(m[2:, 2], axis=1, keepdims=True)
+    world_n = mw[2:, 2] / np.linalg.norm(mw[2:, 2], axis=1, keepdims=True)
+    np.testing.assert_allclose(world_n, local_n * [-1, 1, 1], atol=1e-12)
+    # A geometry without texture coordinates is named.
+    scene.add_geometry(trimesh.Trimesh(P, F, process=False), geom_name="plain")
+    with pytest.raises(ValueError, match="scene geometry 'plain' has no texture coordinates"):
+        texspace.from_trimesh(scene)

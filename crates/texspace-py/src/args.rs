@@ -140,7 +140,7 @@ fn readonly_flag(a: &Bound<'_, numpy::PyUntypedArray>) -> bool {
 /// empty array).
 pub fn byte_range<T: Element, D: Dimension>(a: &Bound<'_, PyArray<T, D>>) -> (usize, usize) {
     let shape = a.shape();
-    if shape.iter().any(|&n| n == 0) {
+    if shape.contains(&0) {
         return (0, 0);
     }
     let base = a.data() as usize as i128;
