@@ -32,8 +32,18 @@ def describe(positions: NDArray[np.float32], uvs: NDArray[np.float32]) -> float:
     return float(scales[rules[0]].sum() + analysis.anisotropy.max())
 
 
+def per_vertex(positions: NDArray[np.float64], uvs: NDArray[np.float64], faces: NDArray[np.int64]) -> int:
+    v: texspace.VertexFrames = texspace.vertex_frames(positions, uvs, faces, normals=None, rule="upper", threads=1)
+    normals = np.tile([0.0, 0.0, 1.0], (len(positions), 1))
+    t: texspace.MikkTSpaceTangents = texspace.mikktspace_tangents(positions, normals, uvs, faces)
+    split: NDArray[np.bool_] = (v.status & texspace.VERTEX_SPLIT) != 0
+    assert v.frames[v.indices].shape == (len(faces), 3, 3, 3) and t.tangents[t.indices].shape == (len(faces), 3, 4)
+    return int(np.count_nonzero(split)) + len(v) + len(t) + int(v.signs.sum()) + int(v.remap.max())
+
+
 if __name__ == "__main__":
     p = np.array([[0, 0, 0], [2, 0, 0], [0, 1, 0]], dtype=np.float64)
     c = np.array([[0, 0], [1, 0], [0, 1]], dtype=np.float64)
     print(relight(p, c, np.array([[0, 1, 2]], dtype=np.int64)))
     print(describe(p.astype(np.float32), c.astype(np.float32)))
+    print(per_vertex(p, c, np.array([[0, 1, 2]], dtype=np.int64)))
