@@ -57,55 +57,72 @@ fn union(parent: &mut [u32], a: u32, b: u32) {
 }
 
 /// For every corner slot `3·t + k`, the root slot of its fan (for a
-/// degenerate triangle, the slot itself).
-pub(crate) fn fans(tris: &[FanTriangle]) -> Vec<u32> {
+/// degenerate triangle, the slot itself). `keys` is the number of pooling
+/// keys (every key is below it).
+pub(crate) fn fans(tris: &[FanTriangle], keys: usize) -> Vec<u32> {
     let slots = 3 * tris.len();
     let mut parent: Vec<u32> = (0..slots as u32).collect();
-    // Every edge of every non-degenerate triangle as (key pair, triangle,
-    // edge), sorted so that the triangles sharing an edge are adjacent.
-    let mut edges: Vec<(u32, u32, u32, u8)> = Vec::with_capacity(slots);
-    for (t, tri) in tris.iter().enumerate() {
-        if tri.group == u8::MAX {
-            continue;
-        }
-        for e in 0..3u8 {
-            let (a, b) = (tri.keys[e as usize], tri.keys[(e as usize + 1) % 3]);
+    // Every edge of every non-degenerate triangle, bucketed by its smaller
+    // key (a counting sort: linear), as (larger key, triangle, edge).
+    let edge = |tri: &FanTriangle, e: usize| (tri.keys[e], tri.keys[(e + 1) % 3]);
+    let mut start = vec![0u32; keys + 1];
+    for tri in tris.iter().filter(|t| t.group != u8::MAX) {
+        for e in 0..3 {
+            let (a, b) = edge(tri, e);
             if a != b {
-                edges.push((a.min(b), a.max(b), t as u32, e));
+                start[a.min(b) as usize + 1] += 1;
             }
         }
     }
-    edges.sort_unstable();
-    let mut i = 0;
-    while i < edges.len() {
-        let mut j = i + 1;
-        while j < edges.len() && edges[j].0 == edges[i].0 && edges[j].1 == edges[i].1 {
-            j += 1;
+    for k in 0..keys {
+        start[k + 1] += start[k];
+    }
+    let mut fill = start.clone();
+    let mut edges = vec![(0u32, 0u32); start[keys] as usize];
+    for (t, tri) in tris.iter().enumerate().filter(|(_, t)| t.group != u8::MAX) {
+        for e in 0..3 {
+            let (a, b) = edge(tri, e);
+            if a != b {
+                let lo = a.min(b) as usize;
+                edges[fill[lo] as usize] = (a.max(b), t as u32);
+                fill[lo] += 1;
+            }
         }
-        // Triangles i..j share the edge {k0, k1}: join their corners at both
-        // ends where they may be pooled.
-        // (Each triangle is tried against the next few only, so that a
-        // hostile edge shared by millions of triangles stays linear.)
-        for x in i..j {
-            for y in x + 1..j.min(x + 1 + MAX_EDGE_PARTNERS) {
-                let (ta, tb) = (edges[x].2 as usize, edges[y].2 as usize);
-                let (a, b) = (&tris[ta], &tris[tb]);
-                let cos = a.normal[0] * b.normal[0]
-                    + a.normal[1] * b.normal[1]
-                    + a.normal[2] * b.normal[2];
-                if ta == tb || a.group != b.group || cos.is_nan() || cos < HARD_EDGE_COSINE {
-                    continue;
-                }
-                for key in [edges[i].0, edges[i].1] {
-                    let ka = a.keys.iter().position(|&k| k == key);
-                    let kb = b.keys.iter().position(|&k| k == key);
-                    if let (Some(ka), Some(kb)) = (ka, kb) {
-                        union(&mut parent, (3 * ta + ka) as u32, (3 * tb + kb) as u32);
+    }
+    drop(fill);
+    for lo in 0..keys {
+        let bucket = &mut edges[start[lo] as usize..start[lo + 1] as usize];
+        bucket.sort_unstable();
+        let mut i = 0;
+        while i < bucket.len() {
+            let mut j = i + 1;
+            while j < bucket.len() && bucket[j].0 == bucket[i].0 {
+                j += 1;
+            }
+            // Triangles i..j share the edge {lo, hi}: join their corners at
+            // both ends where they may be pooled. (Each triangle is tried
+            // against the next few only, so that a hostile edge shared by
+            // millions of triangles stays linear.)
+            let hi = bucket[i].0;
+            for x in i..j {
+                for y in x + 1..j.min(x + 1 + MAX_EDGE_PARTNERS) {
+                    let (ta, tb) = (bucket[x].1 as usize, bucket[y].1 as usize);
+                    let (a, b) = (&tris[ta], &tris[tb]);
+                    let cos = a.normal[0] * b.normal[0] + a.normal[1] * b.normal[1] + a.normal[2] * b.normal[2];
+                    if ta == tb || a.group != b.group || cos.is_nan() || cos < HARD_EDGE_COSINE {
+                        continue;
+                    }
+                    for key in [lo as u32, hi] {
+                        let ka = a.keys.iter().position(|&k| k == key);
+                        let kb = b.keys.iter().position(|&k| k == key);
+                        if let (Some(ka), Some(kb)) = (ka, kb) {
+                            union(&mut parent, (3 * ta + ka) as u32, (3 * tb + kb) as u32);
+                        }
                     }
                 }
             }
+            i = j;
         }
-        i = j;
     }
     (0..slots as u32).map(|s| find(&mut parent, s)).collect()
 }

@@ -272,6 +272,12 @@ fn add_to(acc: &mut [f64; 3], v: [f64; 3], w: f64) {
     }
 }
 
+/// Whether fan `a` outweighs fan `b` (ties: the earlier fan).
+fn heavier(acc: &[Acc], a: u32, b: u32) -> bool {
+    let (wa, wb) = (acc[a as usize].w, acc[b as usize].w);
+    wa > wb || (wa == wb && a < b)
+}
+
 /// The corner angle of a triangle at corner `k`, in positional space.
 fn corner_angle(p: &[[f64; 3]; 3], k: usize) -> f64 {
     let e1 = sub(p[(k + 1) % 3], p[k]);
@@ -419,7 +425,7 @@ pub fn from_triangle_frames_with<S: Real>(
             normal,
         });
     }
-    let root = fan::fans(&tris);
+    let root = fan::fans(&tris, nkey);
 
     // Accumulate each fan (numbered densely in root order).
     const NONE: u32 = u32::MAX;
@@ -458,93 +464,108 @@ pub fn from_triangle_frames_with<S: Real>(
             a.ba += w * ba;
         }
     }
-    // The fans at each input vertex and at each pooling key, for the
-    // corners of degenerate triangles to borrow from (the heaviest fan of
-    // their own vertex, else of their key).
-    let mut by_vertex: Vec<(u32, u32)> = Vec::new();
+    // The heaviest fan at each pooling key, for corners of degenerate
+    // triangles whose own vertex has no fan.
+    const FALLBACK_FAN: u32 = u32::MAX - 1;
+    let mut key_best = vec![FALLBACK_FAN; nkey];
     for (tri, ix) in corners.iter().enumerate() {
         if tris[tri].group != u8::MAX {
             for k in 0..3 {
-                by_vertex.push((ix[k] as u32, fan_of_root[root[3 * tri + k] as usize]));
+                let f = fan_of_root[root[3 * tri + k] as usize];
+                let b = &mut key_best[key[ix[k]] as usize];
+                if *b == FALLBACK_FAN || heavier(&acc, f, *b) {
+                    *b = f;
+                }
             }
         }
     }
-    by_vertex.sort_unstable();
-    by_vertex.dedup();
-    let heaviest = |list: &[(u32, u32)]| {
-        list.iter()
-            .map(|&(_, f)| f)
-            .max_by(|&a, &b| acc[a as usize].w.total_cmp(&acc[b as usize].w).then(b.cmp(&a)))
-    };
-    let mut by_key: Vec<(u32, u32)> = by_vertex.iter().map(|&(v, f)| (key[v as usize], f)).collect();
-    by_key.sort_unstable();
-    by_key.dedup();
-    let range = |list: &[(u32, u32)], x: u32| {
-        let lo = list.partition_point(|e| e.0 < x);
-        let hi = list.partition_point(|e| e.0 <= x);
-        (lo, hi)
-    };
-
-    // Every corner's (input vertex, fan); FALLBACK_FAN where every triangle
-    // at its key is degenerate.
-    const FALLBACK_FAN: u32 = u32::MAX - 1;
-    let mut corner_fan = Vec::with_capacity(t);
-    let mut pairs: Vec<(u32, u8, u32, bool)> = Vec::with_capacity(nv); // (v, group, fan, borrowed)
-    for (tri, ix) in corners.iter().enumerate() {
-        let degenerate = tris[tri].group == u8::MAX;
-        let mut fs = [0u32; 3];
-        for k in 0..3 {
-            let v = ix[k] as u32;
-            let f = if !degenerate {
-                fan_of_root[root[3 * tri + k] as usize]
-            } else {
-                let (lo, hi) = range(&by_vertex, v);
-                let (klo, khi) = range(&by_key, key[v as usize]);
-                heaviest(&by_vertex[lo..hi])
-                    .or_else(|| heaviest(&by_key[klo..khi]))
-                    .unwrap_or(FALLBACK_FAN)
-            };
-            let g = if f == FALLBACK_FAN { 2 } else { fan_group[f as usize] };
-            pairs.push((v, g, f, degenerate));
-            fs[k] = f;
+    // The corners of each input vertex (bucketed by vertex, in triangle
+    // order), so that each vertex's fans become its output vertices
+    // without a global sort.
+    let mut start = vec![0u32; nv + 1];
+    for ix in &corners {
+        for &v in ix {
+            start[v + 1] += 1;
         }
-        corner_fan.push(fs);
     }
-    // Output vertices: the used (input vertex, fan) pairs in input-vertex
-    // order, the Δ > 0 side first, then fans in triangle order.
-    pairs.sort_unstable();
+    for v in 0..nv {
+        start[v + 1] += start[v];
+    }
+    let mut fill = start.clone();
+    let mut by_vertex = vec![0u32; 3 * t];
+    for (tri, ix) in corners.iter().enumerate() {
+        for (k, &v) in ix.iter().enumerate() {
+            by_vertex[fill[v] as usize] = (3 * tri + k) as u32;
+            fill[v] += 1;
+        }
+    }
+    drop(fill);
+    // Output vertices: per input vertex, its (group, fan) pairs, the Δ > 0
+    // side first, then fans in triangle order, then the fallback.
     let mut out = VertexFrames::<S>::default();
-    let mut out_fan: Vec<u32> = Vec::new();
-    let mut borrowed: Vec<bool> = Vec::new();
-    for (i, &(v, _, f, b)) in pairs.iter().enumerate() {
-        let same = i > 0 && pairs[i - 1].0 == v && pairs[i - 1].2 == f;
-        if same {
-            let last = borrowed.len() - 1;
-            borrowed[last] |= b;
-        } else {
-            out.remap.push(v);
+    let mut out_fan: Vec<u32> = Vec::with_capacity(nv);
+    let mut borrowed: Vec<bool> = Vec::with_capacity(nv);
+    let mut split: Vec<bool> = Vec::with_capacity(nv);
+    let mut flat_indices = vec![0u32; 3 * t];
+    let mut here: Vec<(u8, u32, bool)> = Vec::new();
+    for v in 0..nv {
+        let cs = &by_vertex[start[v] as usize..start[v + 1] as usize];
+        if cs.is_empty() {
+            continue;
+        }
+        // This vertex's own heaviest fan (for its degenerate corners).
+        let mut own = FALLBACK_FAN;
+        for &c in cs {
+            let tri = c as usize / 3;
+            if tris[tri].group != u8::MAX {
+                let f = fan_of_root[root[c as usize] as usize];
+                if own == FALLBACK_FAN || heavier(&acc, f, own) {
+                    own = f;
+                }
+            }
+        }
+        let fan_of = |c: u32| {
+            let tri = c as usize / 3;
+            if tris[tri].group != u8::MAX {
+                (fan_of_root[root[c as usize] as usize], false)
+            } else if own != FALLBACK_FAN {
+                (own, true)
+            } else {
+                (key_best[key[v] as usize], true)
+            }
+        };
+        here.clear();
+        for &c in cs {
+            let (f, b) = fan_of(c);
+            let g = if f == FALLBACK_FAN { 2 } else { fan_group[f as usize] };
+            match here.iter_mut().find(|e| e.1 == f) {
+                Some(e) => e.2 |= b,
+                None => here.push((g, f, b)),
+            }
+        }
+        here.sort_unstable_by_key(|e| (e.0, e.1));
+        let first = out.remap.len() as u32;
+        for &(_, f, b) in &here {
+            out.remap.push(v as u32);
             out_fan.push(f);
             borrowed.push(b);
+            split.push(here.len() > 1);
+        }
+        for &c in cs {
+            let f = fan_of(c).0;
+            let slot = here.iter().position(|e| e.1 == f).unwrap_or(0) as u32;
+            flat_indices[c as usize] = first + slot;
         }
     }
-    let slot_of = |v: u32, f: u32| {
-        let lo = out.remap.partition_point(|&x| x < v);
-        let hi = out.remap.partition_point(|&x| x <= v);
-        (lo..hi).find(|&i| out_fan[i] == f).unwrap_or(lo) as u32
-    };
-    out.indices = corners
-        .iter()
-        .zip(&corner_fan)
-        .map(|(ix, fs)| [0, 1, 2].map(|k| slot_of(ix[k] as u32, fs[k])))
-        .collect();
+    drop(by_vertex);
+    out.indices = flat_indices.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
 
     let n_out = out.remap.len();
     out.dpds.reserve(n_out);
     for i in 0..n_out {
         let v = out.remap[i];
         let f = out_fan[i];
-        let copies = out.remap.partition_point(|&x| x <= v) - out.remap.partition_point(|&x| x < v);
-        let mut st = VertexStatus(if copies > 1 { VertexStatus::SPLIT.0 } else { 0 });
+        let mut st = VertexStatus(if split[i] { VertexStatus::SPLIT.0 } else { 0 });
         let (dpds, dpdt, n, ba, sign) = if f != FALLBACK_FAN {
             let a = &acc[f as usize];
             if borrowed[i] {
