@@ -3,7 +3,7 @@
 
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
-import { computeFrames, vertexFrames, anisotropy, RULES } from 'texspace';
+import { computeFrames, vertexFrames, anisotropy, RULES, STATUS } from 'texspace';
 import { relightMaterial, setTexture } from './material.js';
 import { proceduralPtm, loadRelight, parsePtm } from './ptm.js';
 import { BUILT_IN, loadMesh } from './meshes.js';
@@ -36,6 +36,10 @@ const state = {
   depthLog2: 0,
   overlay: params.get('overlay') === '1',
   exposure: 1,
+  fill: 0.06, // the dim fill light (a fraction of the texture lit from +u)
+  scene: 'vase',
+  textureLoads: 0, // textures bound so far (a reload counts)
+  meshLoads: 0, // mesh files loaded so far
   // Light in camera space: (x right, y up, z towards the viewer).
   light: new THREE.Vector3(-0.5, 0.4, 0).setZ(Math.sqrt(1 - 0.5 * 0.5 - 0.4 * 0.4)),
   source: null, // { geometry (indexed, position + uv), name }
@@ -112,12 +116,22 @@ function buildRenderGeometry() {
   }
   const an = anisotropy(triFrames).filter((_, t) => status[t] === 0).sort();
   const median = an.length ? an[an.length >> 1] : 1;
-  const bad = Object.entries(counts).filter(([s]) => s !== '0').map(([s, c]) => `status ${s}: ${c}`).join(', ');
+  const bad = Object.entries(counts).filter(([s]) => s !== '0').map(([s, c]) => `${c.toLocaleString()} ${statusWords(Number(s))}`).join(', ');
   state.summary =
     `${state.source.name}: ${tcount.toLocaleString()} triangles, ${(counts[0] ?? 0).toLocaleString()} ok` +
     `${bad ? ` (${bad})` : ''}, ${mirrored} mirrored\n` +
     `anisotropy median ${median.toFixed(2)}, max ${an.length ? an[an.length - 1].toFixed(2) : '–'}\n` +
     `frames: ${state.frameMs.toFixed(1)} ms in wasm${state.mode === 'smooth' ? ' (per triangle + per vertex)' : ''}`;
+}
+
+/** A status code (SPEC §6, texspace's STATUS flags) in words, for the panel. */
+function statusWords(code) {
+  const words = [];
+  if (code & STATUS.DEGENERATE_POSITIONS) words.push('zero area in space');
+  if (code & STATUS.DEGENERATE_UVS) words.push('zero area in uv');
+  if (code & STATUS.NON_FINITE) words.push('non-finite input');
+  if (code & STATUS.OUT_OF_RANGE) words.push('frame out of float range');
+  return `${words.join(' and ') || 'unknown'} (status ${code}: no frame)`;
 }
 
 function updateUniforms() {
@@ -128,6 +142,7 @@ function updateUniforms() {
   u.uDepth.value = 2 ** state.depthLog2;
   u.uOverlay.value = state.overlay;
   u.uExposure.value = state.exposure;
+  u.uAmbient.value = state.fill;
 }
 
 // ------------------------------------------------ rendering
@@ -243,19 +258,31 @@ renderer.domElement.addEventListener('contextmenu', (e) => e.preventDefault());
 const CAMERAS = {
   vase: { pos: [0, 0.55, 4.6], target: [0, 0, 0] },
   quad: { pos: [0, 0, 3.2], target: [0, 0, 0] },
+  // Straight down the plane's normal, up +y: view space is world space, as
+  // for \`texspace relight quad\` (its orthographic camera looks down −z).
+  plane: { pos: [0, 0, 2.6], target: [0, 0, 0] },
   file: { pos: [0, 0.3, 3.4], target: [0, 0, 0] },
 };
 
 function setCamera(name) {
   const c = CAMERAS[name];
   camera.position.set(...c.pos);
+  camera.up.set(0, 1, 0);
   controls.target.set(...c.target);
   controls.update();
 }
 
-function showError(e) {
-  $('error').textContent = e ? String(e.message ?? e) : '';
-  if (e) console.error(e);
+/**
+ * An error shows in the panel and as a banner over the viewport (a failed
+ * load must not look like success while the canvas keeps the previous
+ * scene); \`null\` clears both.
+ */
+function showError(e, what = '') {
+  const msg = e ? `${what}${String(e.message ?? e)}` : '';
+  $('error').textContent = msg;
+  $('viewError').textContent = msg ? `${msg}\n(the picture is the previous scene)` : '';
+  $('viewError').hidden = !msg;
+  if (e) console.warn(e);
 }
 
 function refresh() {
@@ -271,7 +298,8 @@ function refresh() {
 }
 
 function useScene(name) {
-  state.source = { geometry: BUILT_IN[name](), name: `built-in ${name}` };
+  state.scene = name;
+  state.source = { geometry: BUILT_IN[name](texture), name: `built-in ${name}` };
   $('scene').value = name;
   setCamera(name);
   refresh();
@@ -281,10 +309,12 @@ async function useMeshFiles(files) {
   try {
     const { geometry, name } = await loadMesh(files);
     state.source = { geometry, name };
+    state.scene = 'file';
+    state.meshLoads++;
     setCamera('file');
     refresh();
   } catch (e) {
-    showError(e);
+    showError(e, 'mesh not loaded: ');
   }
 }
 
@@ -293,12 +323,19 @@ async function useTexture(files) {
     const list = [...files];
     const ptmFile = list.find((f) => /\.ptm$/i.test(f.name));
     const t = ptmFile ? parsePtm(await ptmFile.arrayBuffer(), ptmFile.name) : await loadRelight(list);
-    texture = t;
-    setTexture(material, t);
-    refresh();
+    useTextureObject(t);
   } catch (e) {
-    showError(e);
+    showError(e, 'texture not loaded: ');
   }
+}
+
+/** Bind a loaded texture; the plane scene follows the texture's aspect ratio. */
+function useTextureObject(t) {
+  texture = t;
+  state.textureLoads++;
+  setTexture(material, t);
+  if (state.scene === 'plane') useScene('plane');
+  else refresh();
 }
 
 // ------------------------------------------------ the panel
@@ -339,14 +376,23 @@ function bindPanel() {
     updateUniforms();
     requestRender();
   };
-  $('scene').onchange = (e) => useScene(e.target.value);
-  $('meshFile').onchange = (e) => e.target.files.length && useMeshFiles(e.target.files);
-  $('texFile').onchange = (e) => e.target.files.length && useTexture(e.target.files);
-  $('procedural').onclick = () => {
-    texture = proceduralPtm(512);
-    setTexture(material, texture);
-    refresh();
+  $('fill').oninput = (e) => {
+    state.fill = Number(e.target.value);
+    $('fillText').textContent = state.fill.toFixed(2);
+    updateUniforms();
+    requestRender();
   };
+  $('scene').onchange = (e) => useScene(e.target.value);
+  // The input is emptied after reading so that choosing the same file again
+  // fires \`change\` and reloads it (an edited file, or after an error).
+  const onFiles = (use) => async (e) => {
+    const files = [...e.target.files];
+    e.target.value = '';
+    if (files.length) await use(files);
+  };
+  $('meshFile').onchange = onFiles(useMeshFiles);
+  $('texFile').onchange = onFiles(useTexture);
+  $('procedural').onclick = () => useTextureObject(proceduralPtm(512));
   window.addEventListener('dragover', (e) => e.preventDefault());
   window.addEventListener('drop', (e) => {
     e.preventDefault();
@@ -373,7 +419,15 @@ window.texspaceViewer = {
     return this.state();
   },
   state() {
-    return { mode: state.mode, rule: state.rule, depth: 2 ** state.depthLog2, overlay: state.overlay, light: state.light.toArray(), summary: state.summary, frames: frameCount, error: $('error').textContent };
+    return { mode: state.mode, rule: state.rule, depth: 2 ** state.depthLog2, overlay: state.overlay, fill: state.fill, light: state.light.toArray(), summary: state.summary, frames: frameCount, error: $('error').textContent, texture: texture?.label ?? '', textureLoads: state.textureLoads, meshLoads: state.meshLoads, scene: state.scene };
+  },
+  /** Where an object-space point lands on the canvas, in drawing-buffer pixels from the bottom left (as readPixels). */
+  project(p) {
+    resize();
+    camera.updateMatrixWorld();
+    const v = new THREE.Vector3(...p).project(camera);
+    const gl = renderer.getContext();
+    return [((v.x + 1) / 2) * gl.drawingBufferWidth, ((v.y + 1) / 2) * gl.drawingBufferHeight];
   },
   /** Render and read the canvas back: {width, height, data (base64 RGBA, bottom row first)}. */
   readPixels() {
@@ -396,6 +450,6 @@ texture = proceduralPtm(512);
 setTexture(material, texture);
 useScene(params.get('scene') in BUILT_IN ? params.get('scene') : 'vase');
 if (params.get('light')) setLightXY(...params.get('light').split(',').map(Number));
-if (params.get('ptm')) loadRelight(params.get('ptm')).then((t) => ((texture = t), setTexture(material, t), refresh()), showError);
-if (params.get('mesh')) loadMesh(params.get('mesh')).then(({ geometry, name }) => ((state.source = { geometry, name }), setCamera('file'), refresh()), showError);
+if (params.get('ptm')) loadRelight(params.get('ptm')).then(useTextureObject, (e) => showError(e, 'texture not loaded: '));
+if (params.get('mesh')) loadMesh(params.get('mesh')).then(({ geometry, name }) => ((state.source = { geometry, name }), (state.scene = 'file'), setCamera('file'), refresh()), (e) => showError(e, 'mesh not loaded: '));
 nextFrame().then(() => (document.body.dataset.ready = '1'));

@@ -162,7 +162,10 @@ export function parsePtm(buffer, name = '.ptm') {
   const n = w * h;
   const need = format === 'PTM_FORMAT_RGB' ? 18 * n : 9 * n;
   if (!(w > 0 && h > 0) || bytes.length - pos < need) throw new Error(`${name}: ${w}×${h} needs ${need} data bytes, the file has ${bytes.length - pos}`);
-  // HP order a0..a5 = lu², lv², lu·lv, lu, lv, 1; value = (byte − bias)·scale.
+  // HP order a0..a5 = lu², lv², lu·lv, lu, lv, 1; the coefficient is
+  // (byte − bias)·scale in 0..255 units, i.e. (byte/255 − bias/255)·scale in
+  // the shader's 0..1 units: the plane's scale is the header's scale as it
+  // is (not ×255) and its bias is the header's bias / 255.
   // relight order j = 1, lu, lv, lu², lu·lv, lv² ← HP index:
   const hpOf = [5, 3, 4, 0, 2, 1];
   const color = format === 'PTM_FORMAT_RGB' ? COLOR.rgb : COLOR.lrgb;
@@ -178,12 +181,12 @@ export function parsePtm(buffer, name = '.ptm') {
       for (let t = 0; t < n; t++) for (let j = 0; j < 6; j++) planes[j][4 * t + c] = block[6 * t + hpOf[j]];
     }
     for (let j = 0; j < 6; j++) for (let c = 0; c < 3; c++) {
-      scale[3 * j + c] = (sc[hpOf[j]] * 255);
+      scale[3 * j + c] = sc[hpOf[j]];
       bias[3 * j + c] = bi[hpOf[j]] / 255;
     }
   } else {
     for (let t = 0; t < n; t++) {
-      for (let j = 0; j < 6; j++) planes[1 + (j / 3) | 0][4 * t + (j % 3)] = data[6 * t + hpOf[j]];
+      for (let j = 0; j < 6; j++) planes[1 + Math.floor(j / 3)][4 * t + (j % 3)] = data[6 * t + hpOf[j]];
       for (let c = 0; c < 3; c++) planes[0][4 * t + c] = data[6 * n + 3 * t + c];
     }
     for (let c = 0; c < 3; c++) {
@@ -191,7 +194,7 @@ export function parsePtm(buffer, name = '.ptm') {
       bias[c] = 0;
     }
     for (let j = 0; j < 6; j++) {
-      scale[3 + j] = sc[hpOf[j]] * 255;
+      scale[3 + j] = sc[hpOf[j]];
       bias[3 + j] = bi[hpOf[j]] / 255;
     }
   }

@@ -7,24 +7,15 @@
 // docs/ at the repository root with TEXSPACE_UPDATE_DOCS=1.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { existsSync, mkdirSync, mkdtempSync, readFileSync } from 'node:fs';
+import { mkdirSync, mkdtempSync, readFileSync, existsSync } from 'node:fs';
 import { tmpdir } from 'node:os';
-import { fileURLToPath } from 'node:url';
 import path from 'node:path';
-import { chromium } from 'playwright-core';
 import { computeFrames } from 'texspace';
-import { serve } from '../scripts/server.js';
+import { launch, pixels as readBack, stats, meanAbsDiff, skip, repoDir, shared } from './common.js';
 
-const here = path.dirname(fileURLToPath(import.meta.url));
-const viewerDir = path.resolve(here, '..');
-const repoDir = path.resolve(viewerDir, '..', '..');
 // Screenshots go to docs/ only when asked (TEXSPACE_UPDATE_DOCS=1), so that a
 // test run does not rewrite committed files; otherwise to a temporary folder.
 const docsDir = process.env.TEXSPACE_UPDATE_DOCS ? path.join(repoDir, 'docs') : mkdtempSync(path.join(tmpdir(), 'texspace-viewer-'));
-const dist = path.join(viewerDir, 'dist');
-const shared = path.resolve(repoDir, '..', 'shared', 'data', 'ptm');
-const CHROMIUM = process.env.CHROMIUM ?? ['/usr/bin/chromium', '/usr/bin/chromium-browser'].find((p) => existsSync(p));
-const skip = !CHROMIUM ? 'no Chromium (apt-get install chromium, or set CHROMIUM)' : !existsSync(path.join(dist, 'index.html')) ? 'the viewer is not built (npm run build)' : false;
 
 let server;
 let browser;
@@ -33,18 +24,10 @@ const problems = [];
 
 before(async () => {
   if (skip) return;
-  server = await serve(dist, existsSync(shared) ? shared : null);
-  browser = await chromium.launch({
-    executablePath: CHROMIUM,
-    args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--ignore-gpu-blocklist', '--enable-unsafe-webgpu', '--use-webgpu-adapter=swiftshader'],
-  });
-  page = await browser.newPage({ viewport: { width: 1280, height: 720 }, deviceScaleFactor: 1 });
-  page.on('pageerror', (e) => problems.push(`pageerror: ${e.message}`));
-  page.on('console', (m) => {
-    if (m.type() === 'error') problems.push(`console.error: ${m.text()}`);
-  });
-  await page.goto(server.url);
-  await page.waitForSelector('body[data-ready="1"]', { timeout: 60_000 });
+  const l = await launch(problems);
+  server = l.server;
+  browser = l.browser;
+  page = await l.newPage();
 });
 
 after(async () => {
@@ -52,34 +35,7 @@ after(async () => {
   await server?.close();
 });
 
-async function pixels() {
-  const r = await page.evaluate(() => window.texspaceViewer.readPixels());
-  return { ...r, data: Buffer.from(r.data, 'base64') };
-}
-
-/** Statistics over the canvas: mean and spread of luminance, lit fraction. */
-function stats({ data }) {
-  const bg = [0x15, 0x17, 0x1b];
-  let sum = 0;
-  let sum2 = 0;
-  let lit = 0;
-  const n = data.length / 4;
-  for (let i = 0; i < data.length; i += 4) {
-    const y = 0.3 * data[i] + 0.59 * data[i + 1] + 0.11 * data[i + 2];
-    sum += y;
-    sum2 += y * y;
-    if (Math.abs(data[i] - bg[0]) + Math.abs(data[i + 1] - bg[1]) + Math.abs(data[i + 2] - bg[2]) > 24) lit++;
-  }
-  const mean = sum / n;
-  return { mean, sd: Math.sqrt(Math.max(0, sum2 / n - mean * mean)), lit: lit / n };
-}
-
-function meanAbsDiff(a, b) {
-  assert.equal(a.data.length, b.data.length);
-  let s = 0;
-  for (let i = 0; i < a.data.length; i += 4) s += Math.abs(a.data[i] - b.data[i]) + Math.abs(a.data[i + 1] - b.data[i + 1]) + Math.abs(a.data[i + 2] - b.data[i + 2]);
-  return s / ((a.data.length / 4) * 3);
-}
+const pixels = () => readBack(page);
 
 /** Max and mean absolute difference (0..255) over the central box of the canvas. */
 function centreDiff(a, b, frac) {
