@@ -36,6 +36,18 @@ fi
 echo "== web/texspace: npm ci, npm test (wasm build, Rust vectors, node --test) =="
 (cd web/texspace && npm ci --no-audit --no-fund && npm test)
 
+echo "== web/consumer: a scratch app using the package (strict tsc with @types/three, vite build: current Vite and Vite 5) =="
+(cd web/consumer && npm ci --no-audit --no-fund && npm run check)
+
+# The CLI for the viewer's comparison with texspace's software renderer
+# (test/relight.test.js). The test profile (opt-level 1) reuses what
+# \`cargo test --workspace\` built; TEXSPACE_CLI names another binary.
+if [ -z "${TEXSPACE_CLI:-}" ]; then
+  echo "== cargo build --profile test -p texspace-cli (for the relight comparison) =="
+  (unset CARGO_TARGET_DIR; cargo build --quiet --profile test -p texspace-cli)
+  export TEXSPACE_CLI="$repo/target/debug/texspace"
+fi
+
 echo "== web/viewer: npm ci, npm test (vite build, browser tests) =="
 (cd web/viewer && npm ci --no-audit --no-fund && npm test)
 

@@ -14,21 +14,36 @@ export const STATUS: Readonly<{
   OUT_OF_RANGE: 8;
 }>;
 
-/** Resolves when the wasm module is ready (it is, once the import resolved). */
+/**
+ * Instantiate the WebAssembly core asynchronously (no top-level await in
+ * the module). Every function is synchronous once it has resolved; one
+ * called earlier compiles the module synchronously on first use (Node,
+ * workers, browser main threads for modules under 8 MB).
+ */
+export function init(): Promise<void>;
+
+/** The promise `init()` returns (started on import; kept for older code). */
 export const ready: Promise<void>;
 
 export interface FrameOptions {
   /** The normal-scale rule b/a: a name, or a fixed positive number. Default "estimate". */
-  rule?: RuleName | number | string;
+  rule?: RuleName | number;
   /** Multiplier on the rule's b/a (bump depth); positive. Default 1. */
   depth?: number;
   /** "direction": M = (B⁻¹)ᵀ (default); "vector": B. */
   mode?: 'direction' | 'vector' | 'M' | 'B';
 }
 
+export interface ComputeFramesOptions extends FrameOptions {
+  /** Arrays to write into instead of new ones (e.g. a BufferAttribute's array): frames T·9, status T. */
+  out?: { frames?: Float32Array; status?: Uint8Array };
+}
+
 export interface LightOptions extends FrameOptions {
   /** Lights are positions: the direction is from each triangle's centroid. */
   point?: boolean;
+  /** Arrays to write into instead of new ones: directions T·N·3, status T. */
+  out?: { directions?: Float32Array; status?: Uint8Array };
 }
 
 export type IndexArray = Uint32Array | Uint16Array | Uint8Array | Int32Array;
@@ -58,8 +73,8 @@ export interface LightsResult {
  *   index out of range (naming the triangle and corner), a non-finite value
  *   (naming the vertex), or a bad option.
  */
-export function computeFrames(positions: Float32Array, uvs: Float32Array, indices?: IndexArray | null, opts?: FrameOptions): FramesResult;
-export function computeFrames(positions: Float32Array, uvs: Float32Array, opts: FrameOptions): FramesResult;
+export function computeFrames(positions: Float32Array, uvs: Float32Array, indices?: IndexArray | null, opts?: ComputeFramesOptions): FramesResult;
+export function computeFrames(positions: Float32Array, uvs: Float32Array, opts: ComputeFramesOptions): FramesResult;
 
 /**
  * Unit texture-space light directions normalise(M_t·L_i).
@@ -96,9 +111,9 @@ export function vertexFrames(positions: Float32Array, uvs: Float32Array, opts: F
 /** sqrt(l0/l1) of each frame's plane block (1: isotropic). */
 export function anisotropy(frames: Float32Array): Float32Array;
 
-/** The parts of a THREE.BufferAttribute that are read. */
+/** The parts of a THREE.BufferAttribute (or InterleavedBufferAttribute) that are read. */
 export interface AttributeLike {
-  array: ArrayLike<number>;
+  readonly array: ArrayLike<number>;
   itemSize: number;
   count: number;
   normalized?: boolean;
@@ -108,10 +123,14 @@ export interface AttributeLike {
   getZ(i: number): number;
 }
 
-/** The parts of a THREE.BufferGeometry that are read. */
+/**
+ * The parts of a THREE.BufferGeometry that are read. The index is typed as
+ * three types it (any typed array); at run time it must hold integers
+ * (Uint8/16/32Array or Int32Array; anything else is a TypeError).
+ */
 export interface GeometryLike {
-  attributes: { [name: string]: AttributeLike | undefined };
-  index: { array: IndexArray } | null;
+  readonly attributes: { readonly [name: string]: AttributeLike | undefined };
+  readonly index: { readonly array: ArrayLike<number> } | null;
 }
 
 export interface GeometryOptions extends FrameOptions {

@@ -7,8 +7,12 @@
 // (b/a)·n̂; the positional normal always maps to +u, so a mirrored UV
 // layout (Δ < 0) gives det M < 0; texture coordinates are used as given.
 //
-// The module instantiates the wasm with a top-level await, so every
-// function is synchronous once the import has resolved.
+// No top-level await (it breaks bundlers' default targets and require()):
+// `await init()` instantiates the wasm asynchronously, which works
+// everywhere; every function is synchronous afterwards. A function called
+// before `init()` has resolved compiles the module synchronously on first
+// use (Node, workers, and browsers' main threads, which allow synchronous
+// compilation of modules under 8 MB — this one is about 90 kB).
 
 import { wasmBase64 } from './generated/texspace_wasm.js';
 
@@ -32,11 +36,38 @@ function decodeBase64(b64) {
   return out;
 }
 
-const { instance } = await WebAssembly.instantiate(decodeBase64(wasmBase64), {});
-const W = instance.exports;
+let W = null;
+let loading = null;
 
-/** Resolves when the module is ready (it already is once imported). */
-export const ready = Promise.resolve();
+/**
+ * Instantiate the wasm core (asynchronously). Resolves when every function
+ * is ready; calling it again returns the same promise.
+ * @returns {Promise<void>}
+ */
+export function init() {
+  if (!loading) {
+    loading = W
+      ? Promise.resolve()
+      : WebAssembly.instantiate(decodeBase64(wasmBase64), {}).then(({ instance }) => {
+          W ??= instance.exports;
+        });
+  }
+  return loading;
+}
+
+/** The instance's exports, compiled synchronously when `init()` has not resolved yet. */
+function core() {
+  if (W) return W;
+  try {
+    W = new WebAssembly.Instance(new WebAssembly.Module(decodeBase64(wasmBase64)), {}).exports;
+  } catch (e) {
+    throw new Error(`texspace: the WebAssembly core is not ready and cannot be compiled synchronously here (${e.message}): call \`await init()\` first`);
+  }
+  return W;
+}
+
+/** The same promise as `init()` (kept for code written before `init()` existed). */
+export const ready = init();
 
 // ------------------------------------------------------------ validation
 
@@ -149,6 +180,7 @@ function checkMesh(fn, positions, uvs, indices) {
 // ------------------------------------------------------------ wasm calls
 
 function wasmError() {
+  const W = core();
   const p = W.ts_error_ptr();
   const n = W.ts_error_len();
   return new TextDecoder().decode(new Uint8Array(W.memory.buffer, p, n).slice());
@@ -156,6 +188,7 @@ function wasmError() {
 
 /** Allocate every buffer first (growth detaches old views), then copy in. */
 function withBuffers(specs, body) {
+  const W = core();
   const ptrs = specs.map((s) => W.ts_alloc(s.bytes));
   try {
     const buf = W.memory.buffer;
@@ -169,7 +202,27 @@ function withBuffers(specs, body) {
 }
 
 /**
- * Texture frames of every triangle.
+ * Output arrays from `opts.out` (checked: type and length), or new ones.
+ * `sizes` maps each name to [constructor, length].
+ */
+function outputs(fn, out, sizes) {
+  if (out !== undefined && out !== null && typeof out !== 'object') throw new TypeError(`${fn}: out must be an object of typed arrays, got ${typeName(out)}`);
+  const r = {};
+  for (const [name, [T, n]] of Object.entries(sizes)) {
+    const a = out?.[name];
+    if (a === undefined || a === null) r[name] = new T(n);
+    else if (!(a instanceof T)) throw new TypeError(`${fn}: out.${name} must be a ${T.name}, got ${typeName(a)}`);
+    else if (a.length !== n) throw new RangeError(`${fn}: out.${name} has length ${a.length}, needs ${n}`);
+    else r[name] = a;
+  }
+  return r;
+}
+
+/**
+ * Texture frames of every triangle. With \`opts.out = {frames, status}\`
+ * (a Float32Array of T·9, a Uint8Array of T; either may be left out) the
+ * results are written there — e.g. a BufferAttribute's array — instead of
+ * into new arrays.
  * @returns {{frames: Float32Array, status: Uint8Array, triangles: number}}
  */
 export function computeFrames(positions, uvs, indices, opts) {
@@ -177,6 +230,7 @@ export function computeFrames(positions, uvs, indices, opts) {
   [indices, opts] = splitArgs(indices, opts);
   const { v, ix, t } = checkMesh(fn, positions, uvs, indices);
   const o = parseOptions(fn, opts);
+  const res = outputs(fn, opts?.out, { frames: [Float32Array, 9 * t], status: [Uint8Array, t] });
   return withBuffers(
     [
       { bytes: positions.byteLength, input: positions },
@@ -189,11 +243,9 @@ export function computeFrames(positions, uvs, indices, opts) {
       const rc = W.ts_frames(pp, pu, v, pi, t, ix ? 1 : 0, o.ruleCode, o.ruleK, o.depth, o.modeCode, po, ps);
       if (rc !== 0) throw new Error(`${fn}: ${wasmError()}`);
       const buf = W.memory.buffer;
-      return {
-        frames: new Float32Array(buf, po, 9 * t).slice(),
-        status: new Uint8Array(buf, ps, t).slice(),
-        triangles: t,
-      };
+      res.frames.set(new Float32Array(buf, po, 9 * t));
+      res.status.set(new Uint8Array(buf, ps, t));
+      return { frames: res.frames, status: res.status, triangles: t };
     },
   );
 }
@@ -210,6 +262,7 @@ export function transformLights(positions, uvs, indices, lights, opts) {
   checkFinite(fn, 'lights', lights, 3, 'light');
   const o = parseOptions(fn, opts);
   const n = lights.length / 3;
+  const res = outputs(fn, opts?.out, { directions: [Float32Array, 3 * t * n], status: [Uint8Array, t] });
   if (!o.point) {
     for (let i = 0; i < n; i++) {
       if (lights[3 * i] === 0 && lights[3 * i + 1] === 0 && lights[3 * i + 2] === 0) {
@@ -230,12 +283,9 @@ export function transformLights(positions, uvs, indices, lights, opts) {
       const rc = W.ts_lights(pp, pu, v, pi, t, ix ? 1 : 0, o.ruleCode, o.ruleK, o.depth, o.modeCode, pl, n, o.point ? 1 : 0, po, ps);
       if (rc !== 0) throw new Error(`${fn}: ${wasmError()}`);
       const buf = W.memory.buffer;
-      return {
-        directions: new Float32Array(buf, po, 3 * t * n).slice(),
-        status: new Uint8Array(buf, ps, t).slice(),
-        triangles: t,
-        lights: n,
-      };
+      res.directions.set(new Float32Array(buf, po, 3 * t * n));
+      res.status.set(new Uint8Array(buf, ps, t));
+      return { directions: res.directions, status: res.status, triangles: t, lights: n };
     },
   );
 }
@@ -260,7 +310,6 @@ export function vertexFrames(positions, uvs, indices, opts) {
   const { v, ix, t } = checkMesh(fn, positions, uvs, indices);
   const o = parseOptions(fn, opts);
   if (o.modeCode !== 0) throw new RangeError(`${fn}: per-vertex frames average the rows of M: mode must be "direction"`);
-  const tri = computeFrames(positions, uvs, ix, opts);
   const cap = 2 * v; // a vertex is split in two at most
   return withBuffers(
     [
@@ -272,8 +321,13 @@ export function vertexFrames(positions, uvs, indices, opts) {
       { bytes: 4 * cap },
       { bytes: 12 * t },
       { bytes: 4 },
+      { bytes: 36 * t },
+      { bytes: t },
     ],
-    ([pp, pu, pi, pf, ps, pr, pix, pn]) => {
+    ([pp, pu, pi, pf, ps, pr, pix, pn, ptf, pts]) => {
+      // The per-triangle frames from the same copied-in mesh (checked once).
+      const rt = W.ts_frames(pp, pu, v, pi, t, ix ? 1 : 0, o.ruleCode, o.ruleK, o.depth, 0, ptf, pts);
+      if (rt !== 0) throw new Error(`${fn}: ${wasmError()}`);
       const rc = W.ts_vertex_frames(pp, pu, v, pi, t, ix ? 1 : 0, o.ruleCode, o.ruleK, o.depth, cap, pf, ps, pr, pix, pn);
       if (rc !== 0) throw new Error(`${fn}: ${wasmError()}`);
       const buf = W.memory.buffer;
@@ -284,8 +338,8 @@ export function vertexFrames(positions, uvs, indices, opts) {
         remap: new Uint32Array(buf, pr, n).slice(),
         indices: new Uint32Array(buf, pix, 3 * t).slice(),
         vertices: n,
-        triangleFrames: tri.frames,
-        status: tri.status,
+        triangleFrames: new Float32Array(buf, ptf, 9 * t).slice(),
+        status: new Uint8Array(buf, pts, t).slice(),
       };
     },
   );

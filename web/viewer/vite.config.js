@@ -1,7 +1,7 @@
 import { defineConfig } from 'vite';
 
 export default defineConfig({
-  // texspace instantiates its wasm with a top-level await.
+  // The viewer's main.js awaits texspace's init() at the top level.
   build: { target: 'es2022', chunkSizeWarningLimit: 1500 },
   esbuild: { target: 'es2022' },
   optimizeDeps: { esbuildOptions: { target: 'es2022' } },

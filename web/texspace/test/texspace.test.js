@@ -241,3 +241,33 @@ test('vertexFrames: the core angle-weighted frames, re-indexed at mirror boundar
   assert.ok(d.frames.every(Number.isFinite));
   assert.throws(() => vertexFrames(p, c, Uint32Array.of(0, 1, 2), { mode: 'vector' }), /mode must be "direction"/);
 });
+
+test('init() and no top-level await: require() loads the package (Node ≥ 20.19), out: arrays are filled', async () => {
+  const { createRequire } = await import('node:module');
+  const req = createRequire(import.meta.url);
+  const [major, minor] = process.versions.node.split('.').map(Number);
+  if (major > 20 || (major === 20 && minor >= 19)) {
+    // A module with a top-level await cannot be require()d (ERR_REQUIRE_ASYNC_MODULE).
+    const cjs = req('../index.js');
+    assert.equal(typeof cjs.init, 'function');
+    assert.equal(cjs.computeFrames(P, C, { rule: 'upper' }).frames[8], 2);
+  }
+  const { init, ready } = await import('../index.js');
+  assert.ok(init() instanceof Promise);
+  assert.equal(init(), init(), 'one promise');
+  await ready;
+  await init();
+  // out: the caller's arrays receive the results (and are what is returned).
+  const frames = new Float32Array(9);
+  const status = new Uint8Array(1).fill(7);
+  const r = computeFrames(P, C, null, { rule: 'upper', out: { frames, status } });
+  assert.equal(r.frames, frames);
+  assert.equal(r.status, status);
+  assert.deepEqual([...frames], [...computeFrames(P, C, { rule: 'upper' }).frames]);
+  assert.deepEqual([...status], [0]);
+  const dirs = new Float32Array(3);
+  assert.equal(transformLights(P, C, null, f32([0, 0, 1]), { out: { directions: dirs } }).directions, dirs);
+  assert.ok(Math.abs(Math.hypot(...dirs) - 1) < 1e-6);
+  assert.throws(() => computeFrames(P, C, null, { out: { frames: new Float32Array(8) } }), /computeFrames: out\.frames has length 8, needs 9/);
+  assert.throws(() => computeFrames(P, C, null, { out: { frames: new Float64Array(9) } }), /out\.frames must be a Float32Array, got Float64Array/);
+});

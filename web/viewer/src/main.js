@@ -3,7 +3,7 @@
 
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
-import { computeFrames, vertexFrames, anisotropy, RULES, STATUS } from 'texspace';
+import { init, computeFrames, vertexFrames, anisotropy, RULES, STATUS } from 'texspace';
 import { relightMaterial, setTexture } from './material.js';
 import { proceduralPtm, loadRelight, parsePtm } from './ptm.js';
 import { BUILT_IN, loadMesh } from './meshes.js';
@@ -445,6 +445,7 @@ window.texspaceViewer = {
 
 // ------------------------------------------------ start
 
+await init(); // the wasm core (the package has no top-level await of its own)
 bindPanel();
 texture = proceduralPtm(512);
 setTexture(material, texture);
