@@ -55,46 +55,63 @@ function ruleValue() {
 
 // ------------------------------------------------ frames → attributes
 
-/** Expand an indexed geometry to a soup and attach frame rows per corner. */
-function buildRenderGeometry() {
+/**
+ * Per-corner frame rows: \`F[r][3c..3c+3]\` = row r of corner c's frame
+ * (corner c = 3t + k of triangle t). \`rows\` picks which rows to write.
+ * Flat: the triangle's frame; smooth: the frame of output vertex
+ * r.indices[c] (the core re-indexes: vertices split at mirror boundaries).
+ */
+function framesPerCorner(mode, src, opts, F, rows) {
+  const pos = src.attributes.position.array;
+  const uv = src.attributes.uv.array;
+  const index = src.index ? src.index.array : null;
+  const n = index ? index.length : pos.length / 3;
+  let r;
+  let vf;
+  let vix = null;
+  if (mode === 'smooth') {
+    r = vertexFrames(pos, uv, index, opts);
+    vf = r.frames;
+    vix = r.indices;
+    r = { frames: r.triangleFrames, status: r.status };
+  } else {
+    r = computeFrames(pos, uv, index, opts);
+    vf = r.frames;
+  }
+  for (const row of rows) {
+    const f = F[row];
+    for (let c = 0; c < n; c++) {
+      const o = 9 * (vix ? vix[c] : (c / 3) | 0) + 3 * row;
+      f[3 * c] = vf[o];
+      f[3 * c + 1] = vf[o + 1];
+      f[3 * c + 2] = vf[o + 2];
+    }
+  }
+  return r;
+}
+
+/** Expand an indexed geometry to a soup and attach frame rows per corner (mode 'flat' or 'smooth'). */
+function buildRenderGeometry(mode) {
   const src = state.source.geometry;
   const pos = src.attributes.position.array;
   const uv = src.attributes.uv.array;
   const index = src.index ? src.index.array : null;
   const opts = { rule: ruleValue(), depth: 2 ** state.depthLog2 };
   const t0 = performance.now();
-  let perCorner;
-  let status;
-  let triFrames;
   const tcount = index ? index.length / 3 : pos.length / 9;
-  const corner = (t, k) => (index ? index[3 * t + k] : 3 * t + k);
-  if (state.mode === 'smooth') {
-    const r = vertexFrames(pos, uv, index, opts);
-    status = r.status;
-    triFrames = r.triangleFrames;
-    // The core re-indexes (vertices split at mirror boundaries): corner k of
-    // triangle t is output vertex r.indices[3t + k].
-    perCorner = (t, k) => r.frames.subarray(9 * r.indices[3 * t + k], 9 * r.indices[3 * t + k] + 9);
-  } else {
-    const r = computeFrames(pos, uv, index, opts);
-    status = r.status;
-    triFrames = r.frames;
-    perCorner = (t) => r.frames.subarray(9 * t, 9 * t + 9);
-  }
-  state.frameMs = performance.now() - t0;
   const n = 3 * tcount;
+  const F = [new Float32Array(3 * n), new Float32Array(3 * n), new Float32Array(3 * n)];
+  const { frames: triFrames, status } = framesPerCorner(mode, src, opts, F, [0, 1, 2]);
+  state.frameMs = performance.now() - t0;
   const P = new Float32Array(3 * n);
   const U = new Float32Array(2 * n);
-  const F = [new Float32Array(3 * n), new Float32Array(3 * n), new Float32Array(3 * n)];
-  for (let t = 0; t < tcount; t++) {
-    for (let k = 0; k < 3; k++) {
-      const v = corner(t, k);
-      const c = 3 * t + k;
-      P.set(pos.subarray(3 * v, 3 * v + 3), 3 * c);
-      U.set(uv.subarray(2 * v, 2 * v + 2), 2 * c);
-      const m = perCorner(t, k);
-      for (let r = 0; r < 3; r++) F[r].set(m.subarray(3 * r, 3 * r + 3), 3 * c);
-    }
+  for (let c = 0; c < n; c++) {
+    const v = index ? index[c] : c;
+    P[3 * c] = pos[3 * v];
+    P[3 * c + 1] = pos[3 * v + 1];
+    P[3 * c + 2] = pos[3 * v + 2];
+    U[2 * c] = uv[2 * v];
+    U[2 * c + 1] = uv[2 * v + 1];
   }
   const g = new THREE.BufferGeometry();
   g.setAttribute('position', new THREE.BufferAttribute(P, 3));
@@ -121,7 +138,46 @@ function buildRenderGeometry() {
     `${state.source.name}: ${tcount.toLocaleString()} triangles, ${(counts[0] ?? 0).toLocaleString()} ok` +
     `${bad ? ` (${bad})` : ''}, ${mirrored} mirrored\n` +
     `anisotropy median ${median.toFixed(2)}, max ${an.length ? an[an.length - 1].toFixed(2) : '–'}\n` +
-    `frames: ${state.frameMs.toFixed(1)} ms in wasm${state.mode === 'smooth' ? ' (per triangle + per vertex)' : ''}`;
+    `frames: ${state.frameMs.toFixed(1)} ms (wasm${mode === 'smooth' ? ', per triangle + per vertex' : ''})`;
+  built = { source: state.source, mode, rule: opts.rule, depth: opts.depth };
+}
+
+/** What the attribute frames were built from: {source, mode, rule, depth}. */
+let built = null;
+
+/**
+ * Bring the frames up to date with the least work: a new mesh or a change
+ * between flat and smooth rebuilds; a new rule recomputes the frames and
+ * writes only the third row ((b/a)·n̂: rows 0 and 1 do not depend on the
+ * rule); a new depth multiplies the third row by the ratio; per-pixel
+ * frames need no CPU frames (the attributes stay as they are and are
+ * brought up to date when an attribute mode comes back).
+ */
+function syncFrames() {
+  const attrMode = state.mode === 'pixel' ? (built && built.source === state.source ? built.mode : 'flat') : state.mode;
+  const depth = 2 ** state.depthLog2;
+  if (!built || built.source !== state.source || built.mode !== attrMode) {
+    buildRenderGeometry(attrMode);
+    return 'rebuilt';
+  }
+  if (state.mode === 'pixel') return 'uniforms only';
+  const F = [0, 1, 2].map((r) => mesh.geometry.attributes[`frame${r}`]);
+  if (built.rule !== ruleValue()) {
+    framesPerCorner(built.mode, state.source.geometry, { rule: ruleValue(), depth }, F.map((a) => a.array), [2]);
+    built.rule = ruleValue();
+    built.depth = depth;
+    F[2].needsUpdate = true;
+    return 'third row recomputed';
+  }
+  if (built.depth !== depth) {
+    const f = F[2].array;
+    const k = depth / built.depth;
+    for (let i = 0; i < f.length; i++) f[i] *= k;
+    built.depth = depth;
+    F[2].needsUpdate = true;
+    return 'third row rescaled';
+  }
+  return 'uniforms only';
 }
 
 /** A status code (SPEC §6, texspace's STATUS flags) in words, for the panel. */
@@ -287,9 +343,11 @@ function showError(e, what = '') {
 
 function refresh() {
   try {
-    buildRenderGeometry();
+    const t0 = performance.now();
+    const what = syncFrames();
     updateUniforms();
-    $('info').textContent = `${state.summary}\ntexture: ${texture?.label ?? '–'}`;
+    state.lastChange = { what, ms: performance.now() - t0 };
+    $('info').textContent = `${state.summary}\ntexture: ${texture?.label ?? '–'}\nlast change: ${what}, ${state.lastChange.ms.toFixed(0)} ms`;
     showError(null);
   } catch (e) {
     showError(e);
@@ -419,7 +477,7 @@ window.texspaceViewer = {
     return this.state();
   },
   state() {
-    return { mode: state.mode, rule: state.rule, depth: 2 ** state.depthLog2, overlay: state.overlay, fill: state.fill, light: state.light.toArray(), summary: state.summary, frames: frameCount, error: $('error').textContent, texture: texture?.label ?? '', textureLoads: state.textureLoads, meshLoads: state.meshLoads, scene: state.scene };
+    return { mode: state.mode, rule: state.rule, depth: 2 ** state.depthLog2, overlay: state.overlay, fill: state.fill, light: state.light.toArray(), summary: state.summary, frames: frameCount, error: $('error').textContent, texture: texture?.label ?? '', lastChange: state.lastChange, textureLoads: state.textureLoads, meshLoads: state.meshLoads, scene: state.scene };
   },
   /** Where an object-space point lands on the canvas, in drawing-buffer pixels from the bottom left (as readPixels). */
   project(p) {

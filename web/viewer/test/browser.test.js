@@ -134,6 +134,55 @@ test('the anisotropy overlay, the rule and the depth change the vase; flat diffe
   await page.evaluate(() => window.texspaceViewer.set({ mode: 'smooth' }));
 });
 
+test('rule, depth and frame-mode changes update only what changed, and equal a full rebuild (panel controls)', { skip }, async (t) => {
+  const last = async () => (await page.evaluate(() => window.texspaceViewer.state())).lastChange;
+  const rebuild = async () => {
+    // Choosing the scene again makes a new mesh: everything is rebuilt.
+    await page.selectOption('#scene', 'quad');
+    await page.selectOption('#scene', 'vase');
+    assert.equal((await last()).what, 'rebuilt');
+    return pixels();
+  };
+  const same = (a, b, what) => {
+    let max = 0;
+    for (let i = 0; i < a.data.length; i++) max = Math.max(max, Math.abs(a.data[i] - b.data[i]));
+    t.diagnostic(`${what}: max |Δ| ${max} against a rebuild`);
+    assert.ok(max <= 2, `${what}: max |Δ| ${max}`);
+  };
+  await page.selectOption('#scene', 'vase');
+  for (const mode of ['flat', 'smooth']) {
+    await page.selectOption('#mode', mode);
+    await page.selectOption('#rule', 'estimate');
+    await rebuild();
+    await page.selectOption('#rule', 'upper');
+    assert.equal((await last()).what, 'third row recomputed', `${mode}: rule`);
+    same(await pixels(), await rebuild(), `${mode}, rule upper`);
+    // Depth 2^0.5 with the keyboard (10 steps of 0.05 in log2).
+    await page.focus('#depth');
+    for (let i = 0; i < 10; i++) await page.keyboard.press('ArrowRight');
+    assert.equal((await last()).what, 'third row rescaled', `${mode}: depth`);
+    assert.ok(Math.abs((await page.evaluate(() => window.texspaceViewer.state())).depth - Math.SQRT2) < 1e-9);
+    same(await pixels(), await rebuild(), `${mode}, depth √2`);
+    // Per pixel and back: no CPU frames at all.
+    const before = await pixels();
+    await page.selectOption('#mode', 'pixel');
+    assert.equal((await last()).what, 'uniforms only', `${mode} → pixel`);
+    await page.selectOption('#mode', mode);
+    assert.equal((await last()).what, 'uniforms only', `pixel → ${mode}`);
+    same(await pixels(), before, `${mode} → pixel → ${mode}`);
+    await page.selectOption('#mode', 'pixel');
+    await page.selectOption('#rule', 'arithmetic');
+    assert.equal((await last()).what, 'uniforms only', 'a rule change in per-pixel mode');
+    await page.selectOption('#mode', mode);
+    assert.equal((await last()).what, 'third row recomputed', `pixel → ${mode} after a rule change`);
+    same(await pixels(), await rebuild(), `${mode} → pixel, arithmetic → ${mode}`);
+    await page.focus('#depth');
+    for (let i = 0; i < 10; i++) await page.keyboard.press('ArrowLeft');
+  }
+  await page.selectOption('#rule', 'estimate');
+  await page.selectOption('#mode', 'smooth');
+});
+
 test('WGSL: texspaceFrameFromDerivatives equals the wasm frames (WebGPU compute)', { skip }, async (t) => {
   const hasGpu = await page.evaluate(async () => !!(navigator.gpu && (await navigator.gpu.requestAdapter())));
   if (!hasGpu) {
