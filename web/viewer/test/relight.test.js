@@ -28,9 +28,10 @@ const skip = noBrowser || (!CLI && 'no texspace CLI (cargo build --release -p te
 // Tolerance, in levels of 255 over the quad's interior (3% inset), after a
 // 3×3 box blur of both pictures (the viewer filters with trilinear mipmaps,
 // the renderer supersamples 2×2: single pixels may differ at edges):
-// mean |Δ| ≤ 2.5 and the 99th percentile ≤ 14.
-const TOL_MEAN = 2.5;
-const TOL_P99 = 14;
+// mean |Δ| ≤ 1.5 and the 99th percentile ≤ 6 (measured: means 0.2–0.5,
+// p99 1–3; with lu or lv negated the means are 16–52).
+const TOL_MEAN = 1.5;
+const TOL_P99 = 6;
 
 let server;
 let browser;
@@ -142,21 +143,27 @@ function blur3(img, w, h) {
   return out;
 }
 
+/** The quad's box on the canvas (drawing-buffer pixels from the bottom left). */
+async function quadBox(aspect) {
+  const [x0, y0] = await page.evaluate((p) => window.texspaceViewer.project(p), [-aspect / 2, -0.5, 0]);
+  const [x1, y1] = await page.evaluate((p) => window.texspaceViewer.project(p), [aspect / 2, 0.5, 0]);
+  return { x0, y0, x1, y1, cw: Math.round(x1 - x0), ch: Math.round(y1 - y0) };
+}
+
+/** texspace relight quad of the texture under a light, at the quad's size on the canvas. */
+function render(texturePath, light, { cw, ch }, name) {
+  const out = path.join(work, name);
+  run(['relight', 'quad', '--texture', texturePath, '--light', light.map((v) => v.toFixed(6)).join(','), '--size', `${cw}x${ch}`, '--out', out]);
+  const png = PNG.sync.read(readFileSync(out));
+  assert.equal(png.width, cw);
+  return png;
+}
+
 /**
  * The viewer's quad (the canvas box between the projected corners) against
  * the renderer's picture resampled onto it. Returns {mean, p99} of |Δ|.
  */
-async function compare(texturePath, light, aspect) {
-  const { width: W, data } = await pixels(page);
-  const [x0, y0] = await page.evaluate((p) => window.texspaceViewer.project(p), [-aspect / 2, -0.5, 0]);
-  const [x1, y1] = await page.evaluate((p) => window.texspaceViewer.project(p), [aspect / 2, 0.5, 0]);
-  // The renderer's picture at the quad's size on the canvas.
-  const cw = Math.round(x1 - x0);
-  const ch = Math.round(y1 - y0);
-  const out = path.join(work, 'lit.png');
-  run(['relight', 'quad', '--texture', texturePath, '--light', light.map((v) => v.toFixed(6)).join(','), '--size', `${cw}x${ch}`, '--out', out]);
-  const png = PNG.sync.read(readFileSync(out));
-  assert.equal(png.width, cw);
+function compare({ width: W, data }, png, { x0, y0, x1, y1, cw, ch }) {
   // The interior, inset 3%: canvas pixel (x, y from the bottom).
   const ix0 = Math.ceil(x0 + 0.03 * (x1 - x0));
   const iy0 = Math.ceil(y0 + 0.03 * (y1 - y0));
@@ -180,26 +187,36 @@ async function compare(texturePath, light, aspect) {
   };
   const ref = blur3(sample, w, h);
   const d = Array.from(viewer, (v, i) => Math.abs(v - ref[i])).sort((a, b) => a - b);
-  return { mean: d.reduce((a, b) => a + b, 0) / d.length, p99: d[Math.floor(0.99 * d.length)], size: `${cw}×${ch}` };
+  return { mean: d.reduce((a, b) => a + b, 0) / d.length, p99: d[Math.floor(0.99 * d.length)] };
 }
 
 /**
- * For four light azimuths: the viewer equals the renderer within the
- * tolerance, and is far from the renderer with lu or lv negated (what a
- * flipped texture axis would show).
+ * For four light azimuths (45°, 135°, 225°, 315°): the viewer equals the
+ * renderer within the tolerance, and is far from the renderer at the
+ * mirrored azimuths — 180° − a is the light with lu negated, −a the one
+ * with lv negated: what a flipped texture axis would show.
  */
 async function checkFourAzimuths(t, what, texturePath, aspect) {
-  for (const az of [30, 120, 210, 300]) {
+  const azimuths = [45, 135, 225, 315];
+  const box = await quadBox(aspect);
+  const shots = [];
+  const refs = [];
+  for (const az of azimuths) {
     const L = await clickLight(az, 35);
-    assert.ok(Math.abs(Math.atan2(L[1], L[0]) * (180 / Math.PI) - (az > 180 ? az - 360 : az)) < 3, `the disc set azimuth ${az}°: ${L}`);
-    const same = await compare(texturePath, L, aspect);
-    const fu = await compare(texturePath, [-L[0], L[1], L[2]], aspect);
-    const fv = await compare(texturePath, [L[0], -L[1], L[2]], aspect);
-    t.diagnostic(`${what} azimuth ${az}° (${same.size}): mean |Δ| ${same.mean.toFixed(2)}, p99 ${same.p99.toFixed(1)}; with lu negated ${fu.mean.toFixed(2)}, with lv negated ${fv.mean.toFixed(2)}`);
+    const got = ((Math.atan2(L[1], L[0]) * 180) / Math.PI + 360) % 360;
+    assert.ok(Math.abs(got - az) < 3, `the disc set azimuth ${az}°: ${L}`);
+    shots.push(await pixels(page));
+    refs.push(render(texturePath, L, box, `lit-${az}.png`));
+  }
+  azimuths.forEach((az, i) => {
+    const same = compare(shots[i], refs[i], box);
+    const fu = compare(shots[i], refs[azimuths.indexOf((540 - az) % 360)], box);
+    const fv = compare(shots[i], refs[azimuths.indexOf(360 - az)], box);
+    t.diagnostic(`${what} azimuth ${az}° (${box.cw}×${box.ch}): mean |Δ| ${same.mean.toFixed(2)}, p99 ${same.p99.toFixed(1)}; against lu negated ${fu.mean.toFixed(2)}, lv negated ${fv.mean.toFixed(2)}`);
     assert.ok(same.mean <= TOL_MEAN && same.p99 <= TOL_P99, `${what} azimuth ${az}°: viewer vs texspace relight: mean |Δ| ${same.mean.toFixed(2)} (≤ ${TOL_MEAN}), p99 ${same.p99.toFixed(1)} (≤ ${TOL_P99})`);
     // The comparison can fail: a mirrored light axis is well outside it.
-    assert.ok(Math.min(fu.mean, fv.mean) > 2 * TOL_MEAN, `${what} azimuth ${az}°: lu/lv negated must differ (${fu.mean.toFixed(2)}, ${fv.mean.toFixed(2)})`);
-  }
+    assert.ok(Math.min(fu.mean, fv.mean) > 4 * TOL_MEAN, `${what} azimuth ${az}°: lu/lv negated must differ (${fu.mean.toFixed(2)}, ${fv.mean.toFixed(2)})`);
+  });
 }
 
 test('uncompressed RGB and LRGB .ptm (made by texspace from tablet1.ptm), chosen in the file input, relit as texspace relight quad', { skip }, async (t) => {
