@@ -202,6 +202,21 @@ function withBuffers(specs, body) {
 }
 
 /**
+ * \`opts.timings\` (an object, for profiling): each phase's milliseconds
+ * (validate, copyIn, core, copyOut) are added to it. Returns a function
+ * that closes the current phase under a name (a no-op without timings).
+ */
+function timer(timings) {
+  if (!timings || typeof timings !== 'object') return () => {};
+  let t0 = performance.now();
+  return (phase) => {
+    const t1 = performance.now();
+    timings[phase] = (timings[phase] ?? 0) + (t1 - t0);
+    t0 = t1;
+  };
+}
+
+/**
  * Output arrays from `opts.out` (checked: type and length), or new ones.
  * `sizes` maps each name to [constructor, length].
  */
@@ -228,9 +243,11 @@ function outputs(fn, out, sizes) {
 export function computeFrames(positions, uvs, indices, opts) {
   const fn = 'computeFrames';
   [indices, opts] = splitArgs(indices, opts);
+  const clock = timer(opts?.timings);
   const { v, ix, t } = checkMesh(fn, positions, uvs, indices);
   const o = parseOptions(fn, opts);
   const res = outputs(fn, opts?.out, { frames: [Float32Array, 9 * t], status: [Uint8Array, t] });
+  clock('validate');
   return withBuffers(
     [
       { bytes: positions.byteLength, input: positions },
@@ -240,11 +257,14 @@ export function computeFrames(positions, uvs, indices, opts) {
       { bytes: t },
     ],
     ([pp, pu, pi, po, ps]) => {
+      clock('copyIn');
       const rc = W.ts_frames(pp, pu, v, pi, t, ix ? 1 : 0, o.ruleCode, o.ruleK, o.depth, o.modeCode, po, ps);
       if (rc !== 0) throw new Error(`${fn}: ${wasmError()}`);
+      clock('core');
       const buf = W.memory.buffer;
       res.frames.set(new Float32Array(buf, po, 9 * t));
       res.status.set(new Uint8Array(buf, ps, t));
+      clock('copyOut');
       return { frames: res.frames, status: res.status, triangles: t };
     },
   );
@@ -307,8 +327,10 @@ export function transformLights(positions, uvs, indices, lights, opts) {
 export function vertexFrames(positions, uvs, indices, opts) {
   const fn = 'vertexFrames';
   [indices, opts] = splitArgs(indices, opts);
+  const clock = timer(opts?.timings);
   const { v, ix, t } = checkMesh(fn, positions, uvs, indices);
   const o = parseOptions(fn, opts);
+  clock('validate');
   if (o.modeCode !== 0) throw new RangeError(`${fn}: per-vertex frames average the rows of M: mode must be "direction"`);
   const cap = 2 * v; // a vertex is split in two at most
   return withBuffers(
@@ -325,14 +347,16 @@ export function vertexFrames(positions, uvs, indices, opts) {
       { bytes: t },
     ],
     ([pp, pu, pi, pf, ps, pr, pix, pn, ptf, pts]) => {
+      clock('copyIn');
       // The per-triangle frames from the same copied-in mesh (checked once).
       const rt = W.ts_frames(pp, pu, v, pi, t, ix ? 1 : 0, o.ruleCode, o.ruleK, o.depth, 0, ptf, pts);
       if (rt !== 0) throw new Error(`${fn}: ${wasmError()}`);
       const rc = W.ts_vertex_frames(pp, pu, v, pi, t, ix ? 1 : 0, o.ruleCode, o.ruleK, o.depth, cap, pf, ps, pr, pix, pn);
       if (rc !== 0) throw new Error(`${fn}: ${wasmError()}`);
       const buf = W.memory.buffer;
+      clock('core');
       const n = new Uint32Array(buf, pn, 1)[0];
-      return {
+      const r = {
         frames: new Float32Array(buf, pf, 9 * n).slice(),
         vertexStatus: new Uint8Array(buf, ps, n).slice(),
         remap: new Uint32Array(buf, pr, n).slice(),
@@ -341,6 +365,8 @@ export function vertexFrames(positions, uvs, indices, opts) {
         triangleFrames: new Float32Array(buf, ptf, 9 * t).slice(),
         status: new Uint8Array(buf, pts, t).slice(),
       };
+      clock('copyOut');
+      return r;
     },
   );
 }

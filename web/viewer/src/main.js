@@ -6,7 +6,7 @@ import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import { init, computeFrames, vertexFrames, anisotropy, RULES, STATUS } from 'texspace';
 import { relightMaterial, setTexture } from './material.js';
 import { proceduralPtm, loadRelight, parsePtm } from './ptm.js';
-import { BUILT_IN, loadMesh } from './meshes.js';
+import { BUILT_IN, loadMesh, vase } from './meshes.js';
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
@@ -69,6 +69,9 @@ function framesPerCorner(mode, src, opts, F, rows) {
   let r;
   let vf;
   let vix = null;
+  const timings = {};
+  opts = { ...opts, timings };
+  const t0 = performance.now();
   if (mode === 'smooth') {
     r = vertexFrames(pos, uv, index, opts);
     vf = r.frames;
@@ -78,6 +81,8 @@ function framesPerCorner(mode, src, opts, F, rows) {
     r = computeFrames(pos, uv, index, opts);
     vf = r.frames;
   }
+  timings.wasmCall = performance.now() - t0;
+  const t1 = performance.now();
   for (const row of rows) {
     const f = F[row];
     for (let c = 0; c < n; c++) {
@@ -87,6 +92,8 @@ function framesPerCorner(mode, src, opts, F, rows) {
       f[3 * c + 2] = vf[o + 2];
     }
   }
+  timings.corners = performance.now() - t1;
+  state.timings = timings;
   return r;
 }
 
@@ -139,7 +146,7 @@ function buildRenderGeometry(mode) {
     `${bad ? ` (${bad})` : ''}, ${mirrored} mirrored\n` +
     `anisotropy median ${median.toFixed(2)}, max ${an.length ? an[an.length - 1].toFixed(2) : '–'}\n` +
     `frames: ${state.frameMs.toFixed(1)} ms (wasm${mode === 'smooth' ? ', per triangle + per vertex' : ''})`;
-  built = { source: state.source, mode, rule: opts.rule, depth: opts.depth };
+  built = { source: state.source, mode, rule: opts.rule, depth: opts.depth, allOk: (counts[0] ?? 0) === tcount };
 }
 
 /** What the attribute frames were built from: {source, mode, rule, depth}. */
@@ -158,9 +165,14 @@ function syncFrames() {
   const depth = 2 ** state.depthLog2;
   if (!built || built.source !== state.source || built.mode !== attrMode) {
     buildRenderGeometry(attrMode);
+    state.shaderRule = state.mode === 'flat' && built.allOk && ruleValue() !== 'isotropic';
     return 'rebuilt';
   }
-  if (state.mode === 'pixel') return 'uniforms only';
+  // Flat frames of a mesh without degenerate triangles: the shader takes
+  // b/a from rows 0 and 1 for every rule but isotropic (which needs the
+  // triangle's edges); row 2's direction is all it uses of the attribute.
+  state.shaderRule = state.mode === 'flat' && built.allOk && ruleValue() !== 'isotropic';
+  if (state.mode === 'pixel' || state.shaderRule) return 'uniforms only';
   const F = [0, 1, 2].map((r) => mesh.geometry.attributes[`frame${r}`]);
   if (built.rule !== ruleValue()) {
     framesPerCorner(built.mode, state.source.geometry, { rule: ruleValue(), depth }, F.map((a) => a.array), [2]);
@@ -193,6 +205,7 @@ function statusWords(code) {
 function updateUniforms() {
   const u = material.uniforms;
   u.uFrameMode.value = state.mode === 'pixel' ? 1 : 0;
+  u.uShaderRule.value = !!state.shaderRule;
   u.uRule.value = state.rule === 'fixed' ? 7 : RULES.indexOf(state.rule);
   u.uFixed.value = state.fixed;
   u.uDepth.value = 2 ** state.depthLog2;
@@ -346,7 +359,7 @@ function refresh() {
     const t0 = performance.now();
     const what = syncFrames();
     updateUniforms();
-    state.lastChange = { what, ms: performance.now() - t0 };
+    state.lastChange = { what, ms: performance.now() - t0, timings: state.timings };
     $('info').textContent = `${state.summary}\ntexture: ${texture?.label ?? '–'}\nlast change: ${what}, ${state.lastChange.ms.toFixed(0)} ms`;
     showError(null);
   } catch (e) {
@@ -355,9 +368,14 @@ function refresh() {
   requestRender();
 }
 
+// ?vase=AROUNDxUP: a finer vase (2·around·up triangles; the benchmark's
+// 1.8M-triangle mesh is 1200x750).
+const vaseSize = /^(\d{1,4})x(\d{1,4})$/.exec(params.get('vase') ?? '');
+
 function useScene(name) {
   state.scene = name;
-  state.source = { geometry: BUILT_IN[name](texture), name: `built-in ${name}` };
+  const g = name === 'vase' && vaseSize ? vase(Number(vaseSize[1]), Number(vaseSize[2])) : BUILT_IN[name](texture);
+  state.source = { geometry: g, name: `built-in ${name}` };
   $('scene').value = name;
   setCamera(name);
   refresh();

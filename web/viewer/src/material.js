@@ -39,6 +39,7 @@ layout(location = 0) out highp vec4 fragColor;
 
 uniform vec3 uLight;      // unit direction towards the light, object space
 uniform int uFrameMode;   // 0: attribute frames (flat or smooth), 1: per pixel
+uniform bool uShaderRule; // flat frames: b/a (rule, depth) from rows 0 and 1 here
 uniform int uRule;
 uniform float uFixed;
 uniform float uDepth;
@@ -118,6 +119,18 @@ void main() {
     f.row0 = vF0;
     f.row1 = vF1;
     f.row2 = vF2;
+    // Per-triangle rows are constant over the triangle: the rule's b/a from
+    // the plane metric of rows 0 and 1 (h, x, r, |row0 × row1|, SPEC §4),
+    // times the depth, on the unit normal of row 2. A rule or depth change
+    // is then a uniform change (the wasm frames were built with another).
+    if (uShaderRule) {
+      float nl = length(vF2);
+      float h = dot(vF0, vF0);
+      float x = dot(vF1, vF1);
+      float r = dot(vF0, vF1);
+      float area = length(cross(vF0, vF1));
+      if (nl > 0.0) f.row2 = (vF2 / nl) * texspaceNormalScale(h, x, r, area, uRule, uFixed) * uDepth;
+    }
   }
   vec3 L = texspaceLight(f, uLight);
   // The texture under the light (black when it is below the surface), plus
@@ -143,6 +156,7 @@ export function relightMaterial() {
     uniforms: {
       uLight: { value: new THREE.Vector3(0, 0, 1) },
       uFrameMode: { value: 0 },
+      uShaderRule: { value: false },
       uRule: { value: 6 },
       uFixed: { value: 1 },
       uDepth: { value: 1 },

@@ -155,12 +155,13 @@ test('rule, depth and frame-mode changes update only what changed, and equal a f
     await page.selectOption('#rule', 'estimate');
     await rebuild();
     await page.selectOption('#rule', 'upper');
-    assert.equal((await last()).what, 'third row recomputed', `${mode}: rule`);
+    // Flat: b/a from rows 0 and 1 in the shader; smooth: the core's frames.
+    assert.equal((await last()).what, mode === 'flat' ? 'uniforms only' : 'third row recomputed', `${mode}: rule`);
     same(await pixels(), await rebuild(), `${mode}, rule upper`);
     // Depth 2^0.5 with the keyboard (10 steps of 0.05 in log2).
     await page.focus('#depth');
     for (let i = 0; i < 10; i++) await page.keyboard.press('ArrowRight');
-    assert.equal((await last()).what, 'third row rescaled', `${mode}: depth`);
+    assert.equal((await last()).what, mode === 'flat' ? 'uniforms only' : 'third row rescaled', `${mode}: depth`);
     assert.ok(Math.abs((await page.evaluate(() => window.texspaceViewer.state())).depth - Math.SQRT2) < 1e-9);
     same(await pixels(), await rebuild(), `${mode}, depth √2`);
     // Per pixel and back: no CPU frames at all.
@@ -174,8 +175,14 @@ test('rule, depth and frame-mode changes update only what changed, and equal a f
     await page.selectOption('#rule', 'arithmetic');
     assert.equal((await last()).what, 'uniforms only', 'a rule change in per-pixel mode');
     await page.selectOption('#mode', mode);
-    assert.equal((await last()).what, 'third row recomputed', `pixel → ${mode} after a rule change`);
+    assert.equal((await last()).what, mode === 'flat' ? 'uniforms only' : 'third row recomputed', `pixel → ${mode} after a rule change`);
     same(await pixels(), await rebuild(), `${mode} → pixel, arithmetic → ${mode}`);
+    if (mode === 'flat') {
+      // Isotropic needs the triangle's edges: the core's frames, row 2 written.
+      await page.selectOption('#rule', 'isotropic');
+      assert.equal((await last()).what, 'third row recomputed', 'flat: isotropic');
+      same(await pixels(), await rebuild(), 'flat, isotropic');
+    }
     await page.focus('#depth');
     for (let i = 0; i < 10; i++) await page.keyboard.press('ArrowLeft');
   }
