@@ -2,6 +2,7 @@
 // strict TypeScript, bundled by Vite with its default settings.
 import * as THREE from 'three';
 import { init, framesFromGeometry, computeFrames, vertexFrames, STATUS, type FrameOptions, type FramesResult } from 'texspace';
+import { setFrameAttributes } from 'texspace/three';
 
 function summary(name: string, r: FramesResult): string {
   const bad = r.status.filter((s) => s !== STATUS.OK).length;
@@ -47,6 +48,11 @@ init().then(() => {
   computeFrames(positions, uvs, indices, { rule: 'geometric', out: { frames: frames.array as Float32Array } });
   const v = vertexFrames(positions, uvs, indices);
   lines.push(`out: ${frames.count} frames; vertexFrames: ${v.vertices} vertices`);
+  // The three.js helper: tangent (vec4) and the rows of M as attributes.
+  const knot = new THREE.TorusKnotGeometry();
+  const fa = setFrameAttributes(knot, { rule: 'estimate' });
+  const tangent = knot.getAttribute('tangent');
+  lines.push(`setFrameAttributes: ${fa.vertices} vertices, tangent itemSize ${tangent.itemSize}`);
   const out = document.getElementById('out');
   if (out) out.textContent = lines.join('\n');
   document.body.dataset.ok = '1';
