@@ -32,6 +32,8 @@ export interface FrameOptions {
   depth?: number;
   /** "direction": M = (B⁻¹)ᵀ (default); "vector": B. */
   mode?: 'direction' | 'vector' | 'M' | 'B';
+  /** For profiling: each phase's milliseconds (validate, copyIn, core, copyOut) are added to this object. */
+  timings?: Record<string, number>;
 }
 
 export interface ComputeFramesOptions extends FrameOptions {
