@@ -37,7 +37,11 @@ echo "== web/texspace: npm ci, npm test (wasm build, Rust vectors, node --test) 
 (cd web/texspace && npm ci --no-audit --no-fund && npm test)
 
 echo "== web/consumer: a scratch app using the package (strict tsc with @types/three, vite build: current Vite and Vite 5) =="
-(cd web/consumer && npm ci --no-audit --no-fund && npm run check)
+# The package as a user's project gets it: npm pack's tarball (only the
+# files package.json lists), installed over the scratch app's locked
+# dependencies.
+(cd web/texspace && npm pack --silent --pack-destination ../consumer >/dev/null)
+(cd web/consumer && npm ci --no-audit --no-fund && npm install --no-save --no-audit --no-fund ./texspace-0.1.0.tgz && npm run check)
 
 # The CLI for the viewer's comparison with texspace's software renderer
 # (test/relight.test.js). The test profile (opt-level 1) reuses what
