@@ -12,6 +12,8 @@ start=$(date +%s)
 command -v node >/dev/null || { echo "web.sh: node is not installed (Node 20 or later is needed)" >&2; exit 1; }
 command -v npm >/dev/null || { echo "web.sh: npm is not installed" >&2; exit 1; }
 
+# The workspace's target directory (the CLI below), before it is redirected.
+workspace_target="${CARGO_TARGET_DIR:-$repo/target}"
 # Cargo output for the wasm crate stays inside the repository's ignored target/.
 export CARGO_TARGET_DIR="${TEXSPACE_WEB_TARGET_DIR:-$repo/target/wasm}"
 
@@ -45,11 +47,11 @@ echo "== web/consumer: a scratch app using the package (strict tsc with @types/t
 
 # The CLI for the viewer's comparison with texspace's software renderer
 # (test/relight.test.js). The test profile (opt-level 1) reuses what
-# \`cargo test --workspace\` built; TEXSPACE_CLI names another binary.
+# `cargo test --workspace` built; TEXSPACE_CLI names another binary.
 if [ -z "${TEXSPACE_CLI:-}" ]; then
   echo "== cargo build --profile test -p texspace-cli (for the relight comparison) =="
-  (unset CARGO_TARGET_DIR; cargo build --quiet --profile test -p texspace-cli)
-  export TEXSPACE_CLI="$repo/target/debug/texspace"
+  CARGO_TARGET_DIR="$workspace_target" cargo build --quiet --profile test -p texspace-cli
+  export TEXSPACE_CLI="$workspace_target/debug/texspace"
 fi
 
 echo "== web/viewer: npm ci, npm test (vite build, browser tests) =="
