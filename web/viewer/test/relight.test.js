@@ -21,7 +21,7 @@ import path from 'node:path';
 import { PNG } from 'pngjs';
 import { launch, pixels, skip as noBrowser, repoDir, shared } from './common.js';
 
-const CLI = process.env.TEXSPACE_CLI ?? ['release', 'debug'].map((p) => path.join(repoDir, 'target', p, 'texspace')).find((p) => existsSync(p));
+const CLI = [process.env.TEXSPACE_CLI, ...['release', 'debug'].map((p) => path.join(repoDir, 'target', p, 'texspace'))].find((p) => p && existsSync(p));
 const tablet = path.join(shared, 'hp-tablet', 'tablet1.ptm');
 const skip = noBrowser || (!CLI && 'no texspace CLI (cargo build --release -p texspace-cli, or set TEXSPACE_CLI)') || (!existsSync(tablet) && `no ${tablet} (../shared/data is absent)`);
 
