@@ -277,12 +277,14 @@ export function computeFrames(positions, uvs, indices, opts) {
  */
 export function transformLights(positions, uvs, indices, lights, opts) {
   const fn = 'transformLights';
+  const clock = timer(opts?.timings);
   const { v, ix, t } = checkMesh(fn, positions, uvs, indices);
   checkFloat32(fn, 'lights', lights, 3);
   checkFinite(fn, 'lights', lights, 3, 'light');
   const o = parseOptions(fn, opts);
   const n = lights.length / 3;
   const res = outputs(fn, opts?.out, { directions: [Float32Array, 3 * t * n], status: [Uint8Array, t] });
+  clock('validate');
   if (!o.point) {
     for (let i = 0; i < n; i++) {
       if (lights[3 * i] === 0 && lights[3 * i + 1] === 0 && lights[3 * i + 2] === 0) {
@@ -300,11 +302,14 @@ export function transformLights(positions, uvs, indices, lights, opts) {
       { bytes: t },
     ],
     ([pp, pu, pi, pl, po, ps]) => {
+      clock('copyIn');
       const rc = W.ts_lights(pp, pu, v, pi, t, ix ? 1 : 0, o.ruleCode, o.ruleK, o.depth, o.modeCode, pl, n, o.point ? 1 : 0, po, ps);
       if (rc !== 0) throw new Error(`${fn}: ${wasmError()}`);
+      clock('core');
       const buf = W.memory.buffer;
       res.directions.set(new Float32Array(buf, po, 3 * t * n));
       res.status.set(new Uint8Array(buf, ps, t));
+      clock('copyOut');
       return { directions: res.directions, status: res.status, triangles: t, lights: n };
     },
   );

@@ -269,5 +269,12 @@ test('init() and no top-level await: require() loads the package (Node ≥ 20.19
   assert.equal(transformLights(P, C, null, f32([0, 0, 1]), { out: { directions: dirs } }).directions, dirs);
   assert.ok(Math.abs(Math.hypot(...dirs) - 1) < 1e-6);
   assert.throws(() => computeFrames(P, C, null, { out: { frames: new Float32Array(8) } }), /computeFrames: out\.frames has length 8, needs 9/);
+  // timings: every phase measured (non-negative milliseconds).
+  for (const call of [(timings) => computeFrames(P, C, { timings }), (timings) => vertexFrames(P, C, { timings }), (timings) => transformLights(P, C, null, f32([0, 0, 1]), { timings })]) {
+    const timings = {};
+    call(timings);
+    assert.deepEqual(Object.keys(timings).sort(), ['copyIn', 'copyOut', 'core', 'validate']);
+    assert.ok(Object.values(timings).every((ms) => ms >= 0));
+  }
   assert.throws(() => computeFrames(P, C, null, { out: { frames: new Float64Array(9) } }), /out\.frames must be a Float32Array, got Float64Array/);
 });
