@@ -3,10 +3,10 @@
 
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
-import { computeFrames, vertexFrames, anisotropy, RULES } from 'texspace';
+import { init, computeFrames, vertexFrames, anisotropy, RULES, STATUS } from 'texspace';
 import { relightMaterial, setTexture } from './material.js';
 import { proceduralPtm, loadRelight, parsePtm } from './ptm.js';
-import { BUILT_IN, loadMesh } from './meshes.js';
+import { BUILT_IN, loadMesh, vase } from './meshes.js';
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
@@ -36,6 +36,10 @@ const state = {
   depthLog2: 0,
   overlay: params.get('overlay') === '1',
   exposure: 1,
+  fill: 0.06, // the dim fill light (a fraction of the texture lit from +u)
+  scene: 'vase',
+  textureLoads: 0, // textures bound so far (a reload counts)
+  meshLoads: 0, // mesh files loaded so far
   // Light in camera space: (x right, y up, z towards the viewer).
   light: new THREE.Vector3(-0.5, 0.4, 0).setZ(Math.sqrt(1 - 0.5 * 0.5 - 0.4 * 0.4)),
   source: null, // { geometry (indexed, position + uv), name }
@@ -51,46 +55,70 @@ function ruleValue() {
 
 // ------------------------------------------------ frames → attributes
 
-/** Expand an indexed geometry to a soup and attach frame rows per corner. */
-function buildRenderGeometry() {
+/**
+ * Per-corner frame rows: \`F[r][3c..3c+3]\` = row r of corner c's frame
+ * (corner c = 3t + k of triangle t). \`rows\` picks which rows to write.
+ * Flat: the triangle's frame; smooth: the frame of output vertex
+ * r.indices[c] (the core re-indexes: vertices split at mirror boundaries).
+ */
+function framesPerCorner(mode, src, opts, F, rows) {
+  const pos = src.attributes.position.array;
+  const uv = src.attributes.uv.array;
+  const index = src.index ? src.index.array : null;
+  const n = index ? index.length : pos.length / 3;
+  let r;
+  let vf;
+  let vix = null;
+  const timings = {};
+  opts = { ...opts, timings };
+  const t0 = performance.now();
+  if (mode === 'smooth') {
+    r = vertexFrames(pos, uv, index, opts);
+    vf = r.frames;
+    vix = r.indices;
+    r = { frames: r.triangleFrames, status: r.status };
+  } else {
+    r = computeFrames(pos, uv, index, opts);
+    vf = r.frames;
+  }
+  timings.wasmCall = performance.now() - t0;
+  const t1 = performance.now();
+  for (const row of rows) {
+    const f = F[row];
+    for (let c = 0; c < n; c++) {
+      const o = 9 * (vix ? vix[c] : (c / 3) | 0) + 3 * row;
+      f[3 * c] = vf[o];
+      f[3 * c + 1] = vf[o + 1];
+      f[3 * c + 2] = vf[o + 2];
+    }
+  }
+  timings.corners = performance.now() - t1;
+  state.timings = timings;
+  return r;
+}
+
+/** Expand an indexed geometry to a soup and attach frame rows per corner (mode 'flat' or 'smooth'). */
+function buildRenderGeometry(mode) {
   const src = state.source.geometry;
   const pos = src.attributes.position.array;
   const uv = src.attributes.uv.array;
   const index = src.index ? src.index.array : null;
   const opts = { rule: ruleValue(), depth: 2 ** state.depthLog2 };
   const t0 = performance.now();
-  let perCorner;
-  let status;
-  let triFrames;
   const tcount = index ? index.length / 3 : pos.length / 9;
-  const corner = (t, k) => (index ? index[3 * t + k] : 3 * t + k);
-  if (state.mode === 'smooth') {
-    const r = vertexFrames(pos, uv, index, opts);
-    status = r.status;
-    triFrames = r.triangleFrames;
-    // The core re-indexes (vertices split at mirror boundaries): corner k of
-    // triangle t is output vertex r.indices[3t + k].
-    perCorner = (t, k) => r.frames.subarray(9 * r.indices[3 * t + k], 9 * r.indices[3 * t + k] + 9);
-  } else {
-    const r = computeFrames(pos, uv, index, opts);
-    status = r.status;
-    triFrames = r.frames;
-    perCorner = (t) => r.frames.subarray(9 * t, 9 * t + 9);
-  }
-  state.frameMs = performance.now() - t0;
   const n = 3 * tcount;
+  const F = [new Float32Array(3 * n), new Float32Array(3 * n), new Float32Array(3 * n)];
+  const { frames: triFrames, status } = framesPerCorner(mode, src, opts, F, [0, 1, 2]);
+  state.frameMs = performance.now() - t0;
   const P = new Float32Array(3 * n);
   const U = new Float32Array(2 * n);
-  const F = [new Float32Array(3 * n), new Float32Array(3 * n), new Float32Array(3 * n)];
-  for (let t = 0; t < tcount; t++) {
-    for (let k = 0; k < 3; k++) {
-      const v = corner(t, k);
-      const c = 3 * t + k;
-      P.set(pos.subarray(3 * v, 3 * v + 3), 3 * c);
-      U.set(uv.subarray(2 * v, 2 * v + 2), 2 * c);
-      const m = perCorner(t, k);
-      for (let r = 0; r < 3; r++) F[r].set(m.subarray(3 * r, 3 * r + 3), 3 * c);
-    }
+  for (let c = 0; c < n; c++) {
+    const v = index ? index[c] : c;
+    P[3 * c] = pos[3 * v];
+    P[3 * c + 1] = pos[3 * v + 1];
+    P[3 * c + 2] = pos[3 * v + 2];
+    U[2 * c] = uv[2 * v];
+    U[2 * c + 1] = uv[2 * v + 1];
   }
   const g = new THREE.BufferGeometry();
   g.setAttribute('position', new THREE.BufferAttribute(P, 3));
@@ -112,22 +140,78 @@ function buildRenderGeometry() {
   }
   const an = anisotropy(triFrames).filter((_, t) => status[t] === 0).sort();
   const median = an.length ? an[an.length >> 1] : 1;
-  const bad = Object.entries(counts).filter(([s]) => s !== '0').map(([s, c]) => `status ${s}: ${c}`).join(', ');
+  const bad = Object.entries(counts).filter(([s]) => s !== '0').map(([s, c]) => `${c.toLocaleString()} ${statusWords(Number(s))}`).join(', ');
   state.summary =
     `${state.source.name}: ${tcount.toLocaleString()} triangles, ${(counts[0] ?? 0).toLocaleString()} ok` +
     `${bad ? ` (${bad})` : ''}, ${mirrored} mirrored\n` +
     `anisotropy median ${median.toFixed(2)}, max ${an.length ? an[an.length - 1].toFixed(2) : '–'}\n` +
-    `frames: ${state.frameMs.toFixed(1)} ms in wasm${state.mode === 'smooth' ? ' (per triangle + per vertex)' : ''}`;
+    `frames: ${state.frameMs.toFixed(1)} ms (wasm${mode === 'smooth' ? ', per triangle + per vertex' : ''})`;
+  built = { source: state.source, mode, rule: opts.rule, depth: opts.depth, allOk: (counts[0] ?? 0) === tcount };
+}
+
+/** What the attribute frames were built from: {source, mode, rule, depth}. */
+let built = null;
+
+/**
+ * Bring the frames up to date with the least work: a new mesh or a change
+ * between flat and smooth rebuilds; a new rule recomputes the frames and
+ * writes only the third row ((b/a)·n̂: rows 0 and 1 do not depend on the
+ * rule); a new depth multiplies the third row by the ratio; per-pixel
+ * frames need no CPU frames (the attributes stay as they are and are
+ * brought up to date when an attribute mode comes back).
+ */
+function syncFrames() {
+  const attrMode = state.mode === 'pixel' ? (built && built.source === state.source ? built.mode : 'flat') : state.mode;
+  const depth = 2 ** state.depthLog2;
+  if (!built || built.source !== state.source || built.mode !== attrMode) {
+    buildRenderGeometry(attrMode);
+    state.shaderRule = state.mode === 'flat' && built.allOk && ruleValue() !== 'isotropic';
+    return 'rebuilt';
+  }
+  // Flat frames of a mesh without degenerate triangles: the shader takes
+  // b/a from rows 0 and 1 for every rule but isotropic (which needs the
+  // triangle's edges); row 2's direction is all it uses of the attribute.
+  state.shaderRule = state.mode === 'flat' && built.allOk && ruleValue() !== 'isotropic';
+  if (state.mode === 'pixel' || state.shaderRule) return 'uniforms only';
+  const F = [0, 1, 2].map((r) => mesh.geometry.attributes[`frame${r}`]);
+  if (built.rule !== ruleValue()) {
+    framesPerCorner(built.mode, state.source.geometry, { rule: ruleValue(), depth }, F.map((a) => a.array), [2]);
+    built.rule = ruleValue();
+    built.depth = depth;
+    F[2].needsUpdate = true;
+    return 'third row recomputed';
+  }
+  if (built.depth !== depth) {
+    const f = F[2].array;
+    const k = depth / built.depth;
+    for (let i = 0; i < f.length; i++) f[i] *= k;
+    built.depth = depth;
+    F[2].needsUpdate = true;
+    return 'third row rescaled';
+  }
+  return 'uniforms only';
+}
+
+/** A status code (SPEC §6, texspace's STATUS flags) in words, for the panel. */
+function statusWords(code) {
+  const words = [];
+  if (code & STATUS.DEGENERATE_POSITIONS) words.push('zero area in space');
+  if (code & STATUS.DEGENERATE_UVS) words.push('zero area in uv');
+  if (code & STATUS.NON_FINITE) words.push('non-finite input');
+  if (code & STATUS.OUT_OF_RANGE) words.push('frame out of float range');
+  return `${words.join(' and ') || 'unknown'} (status ${code}: no frame)`;
 }
 
 function updateUniforms() {
   const u = material.uniforms;
   u.uFrameMode.value = state.mode === 'pixel' ? 1 : 0;
+  u.uShaderRule.value = !!state.shaderRule;
   u.uRule.value = state.rule === 'fixed' ? 7 : RULES.indexOf(state.rule);
   u.uFixed.value = state.fixed;
   u.uDepth.value = 2 ** state.depthLog2;
   u.uOverlay.value = state.overlay;
   u.uExposure.value = state.exposure;
+  u.uAmbient.value = state.fill;
 }
 
 // ------------------------------------------------ rendering
@@ -243,26 +327,40 @@ renderer.domElement.addEventListener('contextmenu', (e) => e.preventDefault());
 const CAMERAS = {
   vase: { pos: [0, 0.55, 4.6], target: [0, 0, 0] },
   quad: { pos: [0, 0, 3.2], target: [0, 0, 0] },
+  // Straight down the plane's normal, up +y: view space is world space, as
+  // for \`texspace relight quad\` (its orthographic camera looks down −z).
+  plane: { pos: [0, 0, 2.6], target: [0, 0, 0] },
   file: { pos: [0, 0.3, 3.4], target: [0, 0, 0] },
 };
 
 function setCamera(name) {
   const c = CAMERAS[name];
   camera.position.set(...c.pos);
+  camera.up.set(0, 1, 0);
   controls.target.set(...c.target);
   controls.update();
 }
 
-function showError(e) {
-  $('error').textContent = e ? String(e.message ?? e) : '';
-  if (e) console.error(e);
+/**
+ * An error shows in the panel and as a banner over the viewport (a failed
+ * load must not look like success while the canvas keeps the previous
+ * scene); \`null\` clears both.
+ */
+function showError(e, what = '') {
+  const msg = e ? `${what}${String(e.message ?? e)}` : '';
+  $('error').textContent = msg;
+  $('viewError').textContent = msg ? `${msg}\n(the picture is the previous scene)` : '';
+  $('viewError').hidden = !msg;
+  if (e) console.warn(e);
 }
 
 function refresh() {
   try {
-    buildRenderGeometry();
+    const t0 = performance.now();
+    const what = syncFrames();
     updateUniforms();
-    $('info').textContent = `${state.summary}\ntexture: ${texture?.label ?? '–'}`;
+    state.lastChange = { what, ms: performance.now() - t0, timings: state.timings };
+    $('info').textContent = `${state.summary}\ntexture: ${texture?.label ?? '–'}\nlast change: ${what}, ${state.lastChange.ms.toFixed(0)} ms`;
     showError(null);
   } catch (e) {
     showError(e);
@@ -270,8 +368,14 @@ function refresh() {
   requestRender();
 }
 
+// ?vase=AROUNDxUP: a finer vase (2·around·up triangles; the benchmark's
+// 1.8M-triangle mesh is 1200x750).
+const vaseSize = /^(\d{1,4})x(\d{1,4})$/.exec(params.get('vase') ?? '');
+
 function useScene(name) {
-  state.source = { geometry: BUILT_IN[name](), name: `built-in ${name}` };
+  state.scene = name;
+  const g = name === 'vase' && vaseSize ? vase(Number(vaseSize[1]), Number(vaseSize[2])) : BUILT_IN[name](texture);
+  state.source = { geometry: g, name: `built-in ${name}` };
   $('scene').value = name;
   setCamera(name);
   refresh();
@@ -281,10 +385,12 @@ async function useMeshFiles(files) {
   try {
     const { geometry, name } = await loadMesh(files);
     state.source = { geometry, name };
+    state.scene = 'file';
+    state.meshLoads++;
     setCamera('file');
     refresh();
   } catch (e) {
-    showError(e);
+    showError(e, 'mesh not loaded: ');
   }
 }
 
@@ -293,12 +399,19 @@ async function useTexture(files) {
     const list = [...files];
     const ptmFile = list.find((f) => /\.ptm$/i.test(f.name));
     const t = ptmFile ? parsePtm(await ptmFile.arrayBuffer(), ptmFile.name) : await loadRelight(list);
-    texture = t;
-    setTexture(material, t);
-    refresh();
+    useTextureObject(t);
   } catch (e) {
-    showError(e);
+    showError(e, 'texture not loaded: ');
   }
+}
+
+/** Bind a loaded texture; the plane scene follows the texture's aspect ratio. */
+function useTextureObject(t) {
+  texture = t;
+  state.textureLoads++;
+  setTexture(material, t);
+  if (state.scene === 'plane') useScene('plane');
+  else refresh();
 }
 
 // ------------------------------------------------ the panel
@@ -339,14 +452,23 @@ function bindPanel() {
     updateUniforms();
     requestRender();
   };
-  $('scene').onchange = (e) => useScene(e.target.value);
-  $('meshFile').onchange = (e) => e.target.files.length && useMeshFiles(e.target.files);
-  $('texFile').onchange = (e) => e.target.files.length && useTexture(e.target.files);
-  $('procedural').onclick = () => {
-    texture = proceduralPtm(512);
-    setTexture(material, texture);
-    refresh();
+  $('fill').oninput = (e) => {
+    state.fill = Number(e.target.value);
+    $('fillText').textContent = state.fill.toFixed(2);
+    updateUniforms();
+    requestRender();
   };
+  $('scene').onchange = (e) => useScene(e.target.value);
+  // The input is emptied after reading so that choosing the same file again
+  // fires \`change\` and reloads it (an edited file, or after an error).
+  const onFiles = (use) => async (e) => {
+    const files = [...e.target.files];
+    e.target.value = '';
+    if (files.length) await use(files);
+  };
+  $('meshFile').onchange = onFiles(useMeshFiles);
+  $('texFile').onchange = onFiles(useTexture);
+  $('procedural').onclick = () => useTextureObject(proceduralPtm(512));
   window.addEventListener('dragover', (e) => e.preventDefault());
   window.addEventListener('drop', (e) => {
     e.preventDefault();
@@ -373,7 +495,15 @@ window.texspaceViewer = {
     return this.state();
   },
   state() {
-    return { mode: state.mode, rule: state.rule, depth: 2 ** state.depthLog2, overlay: state.overlay, light: state.light.toArray(), summary: state.summary, frames: frameCount, error: $('error').textContent };
+    return { mode: state.mode, rule: state.rule, depth: 2 ** state.depthLog2, overlay: state.overlay, fill: state.fill, light: state.light.toArray(), summary: state.summary, frames: frameCount, error: $('error').textContent, texture: texture?.label ?? '', lastChange: state.lastChange, textureLoads: state.textureLoads, meshLoads: state.meshLoads, scene: state.scene };
+  },
+  /** Where an object-space point lands on the canvas, in drawing-buffer pixels from the bottom left (as readPixels). */
+  project(p) {
+    resize();
+    camera.updateMatrixWorld();
+    const v = new THREE.Vector3(...p).project(camera);
+    const gl = renderer.getContext();
+    return [((v.x + 1) / 2) * gl.drawingBufferWidth, ((v.y + 1) / 2) * gl.drawingBufferHeight];
   },
   /** Render and read the canvas back: {width, height, data (base64 RGBA, bottom row first)}. */
   readPixels() {
@@ -391,11 +521,12 @@ window.texspaceViewer = {
 
 // ------------------------------------------------ start
 
+await init(); // the wasm core (the package has no top-level await of its own)
 bindPanel();
 texture = proceduralPtm(512);
 setTexture(material, texture);
 useScene(params.get('scene') in BUILT_IN ? params.get('scene') : 'vase');
 if (params.get('light')) setLightXY(...params.get('light').split(',').map(Number));
-if (params.get('ptm')) loadRelight(params.get('ptm')).then((t) => ((texture = t), setTexture(material, t), refresh()), showError);
-if (params.get('mesh')) loadMesh(params.get('mesh')).then(({ geometry, name }) => ((state.source = { geometry, name }), setCamera('file'), refresh()), showError);
+if (params.get('ptm')) loadRelight(params.get('ptm')).then(useTextureObject, (e) => showError(e, 'texture not loaded: '));
+if (params.get('mesh')) loadMesh(params.get('mesh')).then(({ geometry, name }) => ((state.source = { geometry, name }), (state.scene = 'file'), setCamera('file'), refresh()), (e) => showError(e, 'mesh not loaded: '));
 nextFrame().then(() => (document.body.dataset.ready = '1'));
