@@ -105,7 +105,11 @@ pub struct GltfOutput {
 /// V-down convention (the caller converts OBJ and PLY input).
 pub fn gltf_output(mesh: &Mesh, opts: &BatchOptions) -> Result<GltfOutput> {
     let view = MeshView { positions: &mesh.positions, uvs: &mesh.uvs, indices: Some(&mesh.indices) };
-    let (vf, summary) = vertex::vertex_frames(&view, Some(&mesh.position_ids), opts)?;
+    // Corners pool across input vertices only where position, UV and the
+    // file's normal are all equal (as MikkTSpace welds), so a hard edge the
+    // file's normals draw stays split.
+    let pooling = vertex::Pooling { position_ids: Some(&mesh.position_ids), normals: mesh.normals.as_deref() };
+    let (vf, summary) = vertex::vertex_frames_with(&view, &pooling, opts)?;
     let r = |i: &u32| *i as usize;
     let mut out = Mesh {
         positions: vf.remap.iter().map(|i| mesh.positions[r(i)]).collect(),
