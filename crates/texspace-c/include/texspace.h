@@ -215,17 +215,18 @@ int texspace_affine_f64(double* matrices, uint8_t* status, int inverse_transpose
 /**
  * Per-vertex frames: for each vertex the angle-weighted mean of the rows of M over its triangles
  * (dp/ds, dp/dt, b/a; the normal as the normalised weighted sum), the matrix [dp/ds; dp/dt; (b/a) n^].
- * Triangles of both signs of delta are never averaged together: a vertex used by both is split in
- * two, so the output is re-indexed (new vertices in input order, the copies of one input vertex
- * adjacent, the delta > 0 side first; vertices no triangle uses are dropped). Degenerate triangles
+ * Corners pool only within one connected fan of triangles around the vertex, of one sign of delta,
+ * never across triangles whose normals are more than 90 degrees apart: a vertex used by several such
+ * fans is split, one copy each, so the output is re-indexed (new vertices in input order, the copies
+ * of one input vertex adjacent; vertices no triangle uses are dropped). Degenerate triangles
  * contribute nothing where a vertex has other triangles. options->mode must be
  * TEXSPACE_MODE_DIRECTION. Returns TEXSPACE_OK or a negative TEXSPACE_ERROR_* code (nothing written then).
  *
- * frames: room for 9 * 2 * vertex_count floats; the first 9 * *out_vertex_count are written
- * vertex_status: room for 2 * vertex_count TEXSPACE_VERTEX_* bit sets; may be NULL
- * remap: room for 2 * vertex_count: the input vertex each output vertex copies; may be NULL
+ * frames: room for 9 * 3 * triangle_count floats; the first 9 * *out_vertex_count are written
+ * vertex_status: room for 3 * triangle_count TEXSPACE_VERTEX_* bit sets; may be NULL
+ * remap: room for 3 * triangle_count: the input vertex each output vertex copies; may be NULL
  * vertex_indices: 3 * triangle_count indices over the output vertices, triangles in input order; may be NULL
- * out_vertex_count: receives the number of output vertices (<= 2 * vertex_count); not NULL
+ * out_vertex_count: receives the number of output vertices (<= 3 * triangle_count); not NULL
  * indices, triangle_count, positions, position_stride, uvs, uv_stride, vertex_count, options:
  *   as texspace_frames_f32
  */

@@ -152,9 +152,11 @@ unsafe fn vertex_frames<S: Coord>(
     if vertex_count_out.is_null() {
         return Err(Error::new(TEXSPACE_ERROR_NULL, "out_vertex_count is NULL"));
     }
-    // Each input vertex becomes at most two (one per sign of Δ).
-    let cap = m.vertex_count.checked_mul(2).ok_or_else(|| {
-        Error::new(TEXSPACE_ERROR_BAD_ARGUMENT, format!("vertex_count {} overflows", m.vertex_count))
+    // An input vertex splits into one output vertex per connected fan of one
+    // sign of Δ (and per side of a hard edge), and unused vertices are
+    // dropped: at most one output vertex per corner.
+    let cap = m.triangle_count.checked_mul(3).ok_or_else(|| {
+        Error::new(TEXSPACE_ERROR_BAD_ARGUMENT, format!("triangle_count {} overflows", m.triangle_count))
     })?;
     let t = m.triangle_count;
     let mut f = Output::<[[S; 3]; 3]>::new(out.cast(), cap, "frames", false)?;

@@ -257,7 +257,7 @@ fn vertex_frames_through_the_abi_are_the_cores_from_an_interleaved_buffer() {
         let mesh = MeshView { positions: &p, uvs: &c, indices: Some(&ix) };
         let (want, _) = vertex::vertex_frames(&mesh, None, &BatchOptions { ..opts }).unwrap();
         assert!(want.status.iter().any(|s| s.contains(texspace_core::VertexStatus::SPLIT)));
-        let (mut m, mut st, mut rm, mut vi, mut n) = (vec![7f32; 18 * v], vec![9u8; 2 * v], vec![0u32; 2 * v], vec![0u32; 3 * ix.len()], 0usize);
+        let (mut m, mut st, mut rm, mut vi, mut n) = (vec![7f32; 27 * ix.len()], vec![9u8; 3 * ix.len()], vec![0u32; 3 * ix.len()], vec![0u32; 3 * ix.len()], 0usize);
         let r = unsafe {
             texspace_vertex_frames_f32(
                 m.as_mut_ptr(), st.as_mut_ptr(), rm.as_mut_ptr(), vi.as_mut_ptr(), &mut n, ix.as_ptr().cast(), ix.len(),

@@ -7,7 +7,7 @@ use proptest::prelude::*;
 use texspace::affine::{inverse_transpose_point_matrix, point_matrix};
 use texspace::reference;
 use texspace::{
-    analyze, texture_frame, texture_lights_with, FrameOptions, LightStrategy, Mode, NormalScale,
+    analyze, texture_frame, texture_lights_with, FrameOptions, LightStrategy, Mode,
     Status, ISOTROPY_TOLERANCE,
 };
 
