@@ -1,6 +1,7 @@
 //! Relightable textures for texspace: HP polynomial texture maps (`.ptm`),
 //! the relight/OpenLIME web layout (PTM and hemispherical harmonics),
-//! evaluation under a texture-space light, and PTM fitting.
+//! RTIViewer's HSH `.rti`, evaluation under a texture-space light, and
+//! PTM and HSH fitting.
 //!
 //! The light that texspace moves into texture space (SPEC §7) is what
 //! [`RelightableTexture::evaluate`] takes: a unit vector `(lu, lv, lw)` with
@@ -9,6 +10,7 @@
 //!
 //! * [`Ptm`]: read `PTM_FORMAT_RGB`, `PTM_FORMAT_LRGB`, `PTM_FORMAT_JPEG_RGB`,
 //!   `PTM_FORMAT_JPEG_LRGB`; write the two uncompressed variants exactly.
+//! * [`Rti`]: read and write HSH `.rti` files, orders 2, 3, 4.
 //! * [`RelightableTexture`]: one type for all sources, with
 //!   [`evaluate`](RelightableTexture::evaluate),
 //!   [`sample`](RelightableTexture::sample) and
@@ -25,10 +27,12 @@
 // rust-version 1.75.
 #![allow(clippy::manual_is_multiple_of)]
 
+mod basis;
 mod error;
 mod fit;
 mod lp;
 mod ptm;
+mod rti;
 mod texture;
 mod untrusted;
 
@@ -36,5 +40,7 @@ pub use error::{Result, RtiError};
 pub use fit::{fit_ptm, fit_ptm_from_lp, PtmSolver};
 pub use lp::{photograph_dimensions, read_lp, read_lp_with, read_photographs, LpEntry};
 pub use ptm::{Ptm, PtmColor, PtmFormat, PtmJpegHeader};
-pub use texture::{hsh_weights, ptm_light_from_lu_lv, Basis, ColorModel, RelightableTexture};
+pub use rti::{Rti, RTI_HSH_BASIS_TYPE, RTI_MAGIC};
+pub use basis::{hsh_weights, ptm_light_from_lu_lv, Basis, HSH_TERMS};
+pub use texture::{ColorModel, RelightableTexture};
 pub use untrusted::{Limits, DEFAULT_MAX_PIXELS};

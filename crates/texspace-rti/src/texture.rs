@@ -5,47 +5,12 @@ use std::path::Path;
 use image::RgbImage;
 
 use crate::error::{Result, RtiError};
+use crate::basis::{Basis, HSH_TERMS};
 use crate::ptm::{Ptm, PtmColor};
+use crate::rti::Rti;
 use crate::untrusted::{
     decode_checked, image_dimensions, read_reference, resolve_reference, try_zeroed, Limits,
 };
-
-/// The light-dependent basis a texture's coefficients multiply.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Basis {
-    /// Biquadratic polynomial, six terms in HP's order (SPEC §7):
-    /// `lu², lv², lu·lv, lu, lv, 1`.
-    Ptm,
-    /// Hemispherical harmonics of order 2, nine terms, in the order and
-    /// normalisation relight evaluates (see [`hsh_weights`]).
-    Hsh,
-}
-
-impl Basis {
-    /// Number of basis functions (6 or 9).
-    pub fn len(self) -> usize {
-        match self {
-            Basis::Ptm => 6,
-            Basis::Hsh => 9,
-        }
-    }
-
-    /// Always false (kept for clippy's `len_without_is_empty`).
-    pub fn is_empty(self) -> bool {
-        false
-    }
-
-    /// The basis functions' values for a unit light `(lu, lv, lw)`, lw ≥ 0.
-    pub fn weights(self, light: [f32; 3]) -> [f32; 9] {
-        match self {
-            Basis::Ptm => {
-                let [u, v, _] = light;
-                [u * u, v * v, u * v, u, v, 1.0, 0.0, 0.0, 0.0]
-            }
-            Basis::Hsh => hsh_weights(light),
-        }
-    }
-}
 
 /// How colour is modelled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -55,65 +20,8 @@ pub enum ColorModel {
     /// One set of luminance coefficients; colour = luminance × per-texel RGB.
     Lrgb,
 }
-
-/// The nine order-2 hemispherical-harmonics basis values for a unit light,
-/// as relight's builder and renderer evaluate them (`Rti::lightWeightsHsh`):
-/// with `φ = atan2(lv, lu)` and `θ = min(acos(lw), π/2 − 0.01)`, `c = cos θ`,
-/// `s = √(c − c²)`:
-///
-/// `1/√(2π)`, `√(6/π)·cos φ·s`, `√(3/(2π))·(2c − 1)`, `√(6/π)·sin φ·s`,
-/// `√(30/π)·cos 2φ·(c² − c)`, `√(30/π)·cos φ·(2c − 1)·s`,
-/// `√(5/(2π))·(6c² − 6c + 1)`, `√(30/π)·sin φ·(2c − 1)·s`,
-/// `√(30/π)·sin 2φ·(c² − c)`.
-///
-/// OpenLIME's web shader evaluates the same functions but clamps θ at
-/// `π/2 − 0.15` and uses 3.1415 for π, so its images differ from these (and
-/// from relight's) for lights lower than 8.6° above the horizon and by about
-/// 1e-5 relative elsewhere.
-///
-/// `light`: unit direction, `lw` ≥ 0 (a negative `lw` is treated as 0).
-pub fn hsh_weights(light: [f32; 3]) -> [f32; 9] {
-    use std::f64::consts::PI;
-    let (lu, lv, lw) = (light[0] as f64, light[1] as f64, light[2] as f64);
-    let phi = lv.atan2(lu);
-    let theta = lw.clamp(-1.0, 1.0).max(0.0).acos().min(PI / 2.0 - 0.01);
-    let c = theta.cos();
-    let c2 = c * c;
-    let s = (c - c2).max(0.0).sqrt();
-    let (sp, cp) = phi.sin_cos();
-    let k6 = (6.0 / PI).sqrt();
-    let k30 = (30.0 / PI).sqrt();
-    let w = [
-        1.0 / (2.0 * PI).sqrt(),
-        k6 * cp * s,
-        (3.0 / (2.0 * PI)).sqrt() * (2.0 * c - 1.0),
-        k6 * sp * s,
-        k30 * (2.0 * phi).cos() * (c2 - c),
-        k30 * cp * (2.0 * c - 1.0) * s,
-        (5.0 / (2.0 * PI)).sqrt() * (6.0 * c2 - 6.0 * c + 1.0),
-        k30 * sp * (2.0 * c - 1.0) * s,
-        k30 * (2.0 * phi).sin() * (c2 - c),
-    ];
-    w.map(|x| x as f32)
-}
-
-/// The unit light direction whose first two components are `(lu, lv)`:
-/// `(lu, lv, √(1 − lu² − lv²))`. A point outside the unit disc is first
-/// moved radially onto its rim (giving `lw = 0`).
-///
-/// `lu`, `lv`: the projected light, the PTM parameters of SPEC §7.
-pub fn ptm_light_from_lu_lv(lu: f32, lv: f32) -> [f32; 3] {
-    let r2 = lu * lu + lv * lv;
-    if r2 > 1.0 {
-        let r = r2.sqrt();
-        [lu / r, lv / r, 0.0]
-    } else {
-        [lu, lv, (1.0 - r2).max(0.0).sqrt()]
-    }
-}
-
-/// Largest number of coefficient planes of any supported layout (HSH RGB).
-const MAX_PLANES: usize = 27;
+/// Largest number of coefficient planes of any supported layout (HSH order 4, RGB).
+const MAX_PLANES: usize = 48;
 
 /// A relightable texture ready for evaluation: 8-bit coefficient planes with
 /// a per-plane affine dequantisation, a basis and a colour model.
@@ -151,8 +59,9 @@ pub struct RelightableTexture {
 }
 
 impl RelightableTexture {
-    /// Opens a relightable texture: a `.ptm` file, or a relight/OpenLIME
-    /// directory (or its `info.json`), within [`Limits::from_env`].
+    /// Opens a relightable texture: a `.ptm` file, an HSH `.rti` file
+    /// (told by its extension), or a relight/OpenLIME directory (or its
+    /// `info.json`), within [`Limits::from_env`].
     ///
     /// `path`: the file or directory.
     pub fn open(path: impl AsRef<Path>) -> Result<Self> {
@@ -174,7 +83,63 @@ impl RelightableTexture {
             };
             return Self::open_relight_dir_with(dir, limits);
         }
+        let ext = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase());
+        if ext.as_deref() == Some("rti") {
+            return Self::from_rti_owned(Rti::read_with(path, limits)?, path);
+        }
         Self::from_ptm_owned(Ptm::read_with(path, limits)?)
+    }
+
+    /// Converts an HSH [`Rti`] for evaluation (no requantisation: the
+    /// bytes, scales and biases are used as they are).
+    ///
+    /// `rti`: buffers matching its size and order, else
+    /// [`RtiError::BadHeader`] naming `"<memory>"`.
+    pub fn from_rti(rti: &Rti) -> Result<Self> {
+        rti.check(Path::new("<memory>"))?;
+        let mut data = try_zeroed(0, Path::new("<memory>"), "")?;
+        data.try_reserve_exact(rti.coefficients.len())
+            .map_err(|_| RtiError::TooLarge {
+                file: "<memory>".into(),
+                message: "cannot allocate a copy of the coefficients (out of memory)".into(),
+            })?;
+        data.extend_from_slice(&rti.coefficients);
+        let mut owned = rti.clone();
+        owned.coefficients = Vec::new();
+        Self::from_rti_parts(owned, data)
+    }
+
+    fn from_rti_owned(mut rti: Rti, file: &Path) -> Result<Self> {
+        rti.check(file)?;
+        let data = std::mem::take(&mut rti.coefficients);
+        Self::from_rti_parts(rti, data)
+    }
+
+    /// The `.rti` layout is this type's RGB plane order (band-major, term
+    /// innermost); coefficient `byte/255·scale + bias`.
+    fn from_rti_parts(rti: Rti, data: Vec<u8>) -> Result<Self> {
+        let basis = rti.basis();
+        let nb = basis.len();
+        let nplanes = 3 * nb;
+        let mut mul = vec![0.0; nplanes];
+        let mut add = vec![0.0; nplanes];
+        for c in 0..3 {
+            for k in 0..nb {
+                mul[c * nb + k] = rti.scale[k] / 255.0;
+                add[c * nb + k] = rti.bias[k];
+            }
+        }
+        Ok(RelightableTexture {
+            width: rti.width,
+            height: rti.height,
+            basis,
+            color: ColorModel::Rgb,
+            nplanes,
+            mul,
+            add,
+            data,
+            lights: Vec::new(),
+        })
     }
 
     /// Converts a [`Ptm`] for evaluation.
@@ -348,7 +313,7 @@ impl RelightableTexture {
         let canon = |p: usize| -> usize {
             let basis_index = |j: usize| match info.basis {
                 Basis::Ptm => ptm_from_relight[j],
-                Basis::Hsh => j,
+                _ => j,
             };
             match info.color {
                 ColorModel::Rgb => (p % 3) * nb + basis_index(p / 3),
@@ -545,7 +510,7 @@ impl RelightableTexture {
 
     /// Normalises the light and returns the basis weights, or `None` for a
     /// light below the surface, zero or non-finite.
-    fn light_weights(&self, light: [f32; 3]) -> Option<[f32; 9]> {
+    fn light_weights(&self, light: [f32; 3]) -> Option<[f32; HSH_TERMS]> {
         let n = (light[0] * light[0] + light[1] * light[1] + light[2] * light[2]).sqrt();
         if !n.is_finite() || n == 0.0 || light[2] < 0.0 {
             return None;
@@ -560,7 +525,7 @@ impl RelightableTexture {
         }
     }
 
-    fn shade(&self, v: &[f32; MAX_PLANES], w: &[f32; 9]) -> [f32; 3] {
+    fn shade(&self, v: &[f32; MAX_PLANES], w: &[f32; HSH_TERMS]) -> [f32; 3] {
         let nb = self.basis.len();
         let dot = |off: usize| -> f32 { (0..nb).map(|k| w[k] * v[off + k]).sum() };
         let c = match self.color {
@@ -709,58 +674,5 @@ impl RelightInfo {
             bias,
             lights,
         })
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn hsh_at_the_zenith_is_the_zonal_terms() {
-        use std::f64::consts::PI;
-        let w = hsh_weights([0.0, 0.0, 1.0]);
-        let want = [
-            1.0 / (2.0 * PI).sqrt(),
-            0.0,
-            (3.0 / (2.0 * PI)).sqrt(),
-            0.0,
-            0.0,
-            0.0,
-            (5.0 / (2.0 * PI)).sqrt(),
-            0.0,
-            0.0,
-        ];
-        for k in 0..9 {
-            assert!((w[k] as f64 - want[k]).abs() < 1e-6, "term {k}: {}", w[k]);
-        }
-    }
-
-    #[test]
-    fn hsh_azimuth_terms_follow_the_light() {
-        // Light towards +u: the cos φ terms are positive, the sin φ terms 0.
-        let w = hsh_weights(ptm_light_from_lu_lv(0.6, 0.0));
-        assert!(w[1] > 0.1 && w[3].abs() < 1e-6 && w[8].abs() < 1e-6);
-        // Towards +v: the sin φ terms are positive.
-        let w = hsh_weights(ptm_light_from_lu_lv(0.0, 0.6));
-        assert!(w[3] > 0.1 && w[1].abs() < 1e-6);
-        // Grazing light is clamped at θ = π/2 − 0.01, not NaN.
-        assert!(hsh_weights([1.0, 0.0, 0.0]).iter().all(|v| v.is_finite()));
-    }
-
-    #[test]
-    fn lu_lv_to_light() {
-        let l = ptm_light_from_lu_lv(0.3, 0.4);
-        assert!((l[2] - 0.75f32.sqrt()).abs() < 1e-6);
-        assert_eq!(ptm_light_from_lu_lv(3.0, 4.0), [0.6, 0.8, 0.0]);
-        assert_eq!(ptm_light_from_lu_lv(0.0, 0.0), [0.0, 0.0, 1.0]);
-    }
-
-    #[test]
-    fn ptm_weights_are_hp_order() {
-        assert_eq!(
-            Basis::Ptm.weights([0.5, 0.25, 0.8])[..6],
-            [0.25, 0.0625, 0.125, 0.5, 0.25, 1.0]
-        );
     }
 }
