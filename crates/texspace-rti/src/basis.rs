@@ -275,7 +275,11 @@ mod tests {
             for b in 0..16 {
                 let want = if a == b { 1.0 } else { 0.0 };
                 // The θ clamp near the horizon costs a little accuracy.
-                assert!((g[a][b] * dw - want).abs() < 0.02, "<H{a}, H{b}> = {}", g[a][b] * dw);
+                assert!(
+                    (g[a][b] * dw - want).abs() < 0.02,
+                    "<H{a}, H{b}> = {}",
+                    g[a][b] * dw
+                );
             }
         }
     }

@@ -1,4 +1,5 @@
-//! Fitting a PTM to photographs taken under known light directions.
+//! Fitting a PTM to photographs taken under known light directions, and
+//! the least-squares operator every basis's fitting shares.
 
 // Small dense linear algebra reads best with explicit indices.
 #![allow(clippy::needless_range_loop)]
@@ -7,21 +8,112 @@ use std::path::Path;
 
 use image::Rgb32FImage;
 
+use crate::basis::Basis;
 use crate::error::{Result, RtiError};
 use crate::lp::{read_lp_with, read_photographs};
 use crate::ptm::{Ptm, PtmColor, PtmFormat};
 use crate::untrusted::Limits;
 
-/// The linear least-squares operator of the PTM biquadratic for a fixed set
-/// of light directions: `M = (AᵀA)⁻¹Aᵀ`, `A` having one row
-/// `[lu², lv², lu·lv, lu, lv, 1]` per light. The normal equations are
-/// solved once (Cholesky, in `f64`); [`PtmSolver::solve`] is then a 6×n
+/// The linear least-squares operator of a light basis for a fixed set of
+/// light directions: `M = (AᵀA)⁻¹Aᵀ`, `A` having one row of basis values
+/// ([`Basis::weights`]) per light. The normal equations are solved once
+/// (Cholesky, in `f64`); [`BasisSolver::solve`] is then an `n × lights`
 /// product per texel.
 #[derive(Debug, Clone)]
-pub struct PtmSolver {
-    /// `m[j][k]` = `M[k][j]`: the weight of sample `j` in coefficient `k`.
-    m: Vec<[f64; 6]>,
+pub struct BasisSolver {
+    basis: Basis,
+    /// `m[j · n + k]` = `M[k][j]`: the weight of sample `j` in coefficient `k`.
+    m: Vec<f64>,
 }
+
+impl BasisSolver {
+    /// Builds the operator.
+    ///
+    /// `lights`: at least as many directions as the basis has terms
+    /// (normalised here). Fails if they do not determine the coefficients
+    /// (`AᵀA` singular or nearly so), or one is zero or not finite.
+    pub fn new(basis: Basis, lights: &[[f32; 3]]) -> Result<Self> {
+        let n = basis.len();
+        let name = match basis.hsh_order() {
+            None => "a PTM".to_string(),
+            Some(o) => format!("an order-{o} HSH"),
+        };
+        if lights.len() < n {
+            return Err(RtiError::Fit(format!(
+                "{} light directions; {name} needs at least {n}",
+                lights.len()
+            )));
+        }
+        let mut rows = Vec::with_capacity(lights.len() * n);
+        for l in lights {
+            match crate::lp::normalise_safely(*l) {
+                Some(d) if l.iter().all(|c| c.is_finite()) => {
+                    rows.extend(basis.weights(d)[..n].iter().map(|&w| w as f64))
+                }
+                _ => {
+                    return Err(RtiError::Fit(
+                        "a light direction is zero or not finite".into(),
+                    ))
+                }
+            }
+        }
+        let mut g = vec![0f64; n * n];
+        for r in rows.chunks_exact(n) {
+            for i in 0..n {
+                for j in 0..n {
+                    g[i * n + j] += r[i] * r[j];
+                }
+            }
+        }
+        let l = cholesky(&g, n).ok_or_else(|| {
+            RtiError::Fit(format!(
+                "light directions are degenerate for {name}: the normal equations are singular"
+            ))
+        })?;
+        let mut m = Vec::with_capacity(rows.len());
+        for r in rows.chunks_exact(n) {
+            m.extend(cholesky_solve(&l, r, n));
+        }
+        Ok(BasisSolver { basis, m })
+    }
+
+    /// The basis fitted.
+    pub fn basis(&self) -> Basis {
+        self.basis
+    }
+
+    /// Number of light directions (samples per texel).
+    pub fn len(&self) -> usize {
+        self.m.len() / self.basis.len()
+    }
+
+    /// Always false: a solver has at least one light.
+    pub fn is_empty(&self) -> bool {
+        self.m.is_empty()
+    }
+
+    /// Least-squares coefficients for one texel into `out` (its first
+    /// [`Basis::len`] entries).
+    ///
+    /// `samples`: one value per light, in the order given to [`Self::new`].
+    /// Panics if its length differs from [`Self::len`] or `out` is shorter
+    /// than the basis.
+    pub fn solve(&self, samples: &[f32], out: &mut [f64]) {
+        let n = self.basis.len();
+        assert_eq!(samples.len(), self.len());
+        let out = &mut out[..n];
+        out.fill(0.0);
+        for (row, &b) in self.m.chunks_exact(n).zip(samples) {
+            for k in 0..n {
+                out[k] += row[k] * b as f64;
+            }
+        }
+    }
+}
+
+/// [`BasisSolver`] for the PTM biquadratic `[lu², lv², lu·lv, lu, lv, 1]`.
+#[derive(Debug, Clone)]
+pub struct PtmSolver(BasisSolver);
 
 impl PtmSolver {
     /// Builds the operator.
@@ -30,52 +122,17 @@ impl PtmSolver {
     /// their first two components). Fails if they do not determine the six
     /// coefficients (`AᵀA` singular or nearly so).
     pub fn new(lights: &[[f32; 3]]) -> Result<Self> {
-        if lights.len() < 6 {
-            return Err(RtiError::Fit(format!(
-                "{} light directions; a PTM needs at least 6",
-                lights.len()
-            )));
-        }
-        let rows: Vec<[f64; 6]> = lights
-            .iter()
-            .map(|l| {
-                let (u, v) = match crate::lp::normalise_safely(*l) {
-                    Some(d) if l.iter().all(|c| c.is_finite()) => (d[0] as f64, d[1] as f64),
-                    _ => (f64::NAN, f64::NAN),
-                };
-                [u * u, v * v, u * v, u, v, 1.0]
-            })
-            .collect();
-        if rows.iter().any(|r| r.iter().any(|x| !x.is_finite())) {
-            return Err(RtiError::Fit(
-                "a light direction is zero or not finite".into(),
-            ));
-        }
-        let mut g = [[0f64; 6]; 6];
-        for r in &rows {
-            for i in 0..6 {
-                for j in 0..6 {
-                    g[i][j] += r[i] * r[j];
-                }
-            }
-        }
-        let l = cholesky(&g).ok_or_else(|| {
-            RtiError::Fit(
-                "light directions are degenerate: the normal equations are singular".into(),
-            )
-        })?;
-        let m = rows.iter().map(|r| cholesky_solve(&l, r)).collect();
-        Ok(PtmSolver { m })
+        BasisSolver::new(Basis::Ptm, lights).map(PtmSolver)
     }
 
     /// Number of light directions (samples per texel).
     pub fn len(&self) -> usize {
-        self.m.len()
+        self.0.len()
     }
 
     /// Always false: a solver has at least six lights.
     pub fn is_empty(&self) -> bool {
-        self.m.is_empty()
+        self.0.is_empty()
     }
 
     /// Least-squares coefficients `a0..a5` for one texel.
@@ -83,13 +140,8 @@ impl PtmSolver {
     /// `samples`: one value per light, in the order given to [`Self::new`].
     /// Panics if its length differs from [`Self::len`].
     pub fn solve(&self, samples: &[f32]) -> [f64; 6] {
-        assert_eq!(samples.len(), self.m.len());
         let mut a = [0f64; 6];
-        for (row, &b) in self.m.iter().zip(samples) {
-            for k in 0..6 {
-                a[k] += row[k] * b as f64;
-            }
-        }
+        self.0.solve(samples, &mut a);
         a
     }
 
@@ -97,7 +149,7 @@ impl PtmSolver {
     /// `e`, coefficient `k` is off by at most `e ·` this.
     pub fn noise_gain(&self) -> [f64; 6] {
         let mut g = [0f64; 6];
-        for row in &self.m {
+        for row in self.0.m.chunks_exact(6) {
             for k in 0..6 {
                 g[k] += row[k].abs();
             }
@@ -106,46 +158,79 @@ impl PtmSolver {
     }
 }
 
-fn cholesky(g: &[[f64; 6]; 6]) -> Option<[[f64; 6]; 6]> {
-    let mut l = [[0f64; 6]; 6];
-    let max_diag = (0..6).map(|i| g[i][i]).fold(0.0, f64::max);
-    for i in 0..6 {
+/// Lower-triangular `L` with `L·Lᵀ = g` (`n × n`, row-major), or `None`
+/// when `g` is not safely positive definite.
+fn cholesky(g: &[f64], n: usize) -> Option<Vec<f64>> {
+    let mut l = vec![0f64; n * n];
+    let max_diag = (0..n).map(|i| g[i * n + i]).fold(0.0, f64::max);
+    for i in 0..n {
         for j in 0..=i {
-            let mut s = g[i][j];
+            let mut s = g[i * n + j];
             for k in 0..j {
-                s -= l[i][k] * l[j][k];
+                s -= l[i * n + k] * l[j * n + k];
             }
             if i == j {
                 if s.is_nan() || s <= 1e-10 * max_diag {
                     return None;
                 }
-                l[i][i] = s.sqrt();
+                l[i * n + i] = s.sqrt();
             } else {
-                l[i][j] = s / l[j][j];
+                l[i * n + j] = s / l[j * n + j];
             }
         }
     }
     Some(l)
 }
 
-fn cholesky_solve(l: &[[f64; 6]; 6], b: &[f64; 6]) -> [f64; 6] {
-    let mut y = [0f64; 6];
-    for i in 0..6 {
+fn cholesky_solve(l: &[f64], b: &[f64], n: usize) -> Vec<f64> {
+    let mut y = vec![0f64; n];
+    for i in 0..n {
         let mut s = b[i];
         for k in 0..i {
-            s -= l[i][k] * y[k];
+            s -= l[i * n + k] * y[k];
         }
-        y[i] = s / l[i][i];
+        y[i] = s / l[i * n + i];
     }
-    let mut x = [0f64; 6];
-    for i in (0..6).rev() {
+    let mut x = vec![0f64; n];
+    for i in (0..n).rev() {
         let mut s = y[i];
-        for k in i + 1..6 {
-            s -= l[k][i] * x[k];
+        for k in i + 1..n {
+            s -= l[k * n + i] * x[k];
         }
-        x[i] = s / l[i][i];
+        x[i] = s / l[i * n + i];
     }
     x
+}
+
+/// Checks that `lights` and `images` pair up and the images share one
+/// non-empty size; returns it.
+pub(crate) fn check_photographs(lights: &[[f32; 3]], images: &[Rgb32FImage]) -> Result<(u32, u32)> {
+    if lights.len() != images.len() {
+        return Err(RtiError::Fit(format!(
+            "{} light directions for {} images",
+            lights.len(),
+            images.len()
+        )));
+    }
+    let Some(first) = images.first() else {
+        return Err(RtiError::Fit("no photographs".into()));
+    };
+    let (w, h) = first.dimensions();
+    if w == 0 || h == 0 {
+        return Err(RtiError::Fit("images are empty".into()));
+    }
+    if let Some((j, im)) = images
+        .iter()
+        .enumerate()
+        .find(|(_, im)| im.dimensions() != (w, h))
+    {
+        return Err(RtiError::Fit(format!(
+            "image {j} is {}×{}, image 0 is {w}×{h}",
+            im.width(),
+            im.height()
+        )));
+    }
+    Ok((w, h))
 }
 
 /// Fits a PTM to photographs by per-texel linear least squares and quantises
@@ -171,29 +256,8 @@ fn cholesky_solve(l: &[[f64; 6]; 6], b: &[f64; 6]) -> [f64; 6] {
 /// degenerate. `images`: RGB in 0..=1, all the same size. `color`: the
 /// colour model to produce. The result's `format` is the uncompressed one.
 pub fn fit_ptm(lights: &[[f32; 3]], images: &[Rgb32FImage], color: PtmColor) -> Result<Ptm> {
-    if lights.len() != images.len() {
-        return Err(RtiError::Fit(format!(
-            "{} light directions for {} images",
-            lights.len(),
-            images.len()
-        )));
-    }
+    let (w, h) = check_photographs(lights, images)?;
     let solver = PtmSolver::new(lights)?;
-    let (w, h) = images[0].dimensions();
-    if w == 0 || h == 0 {
-        return Err(RtiError::Fit("images are empty".into()));
-    }
-    if let Some((j, im)) = images
-        .iter()
-        .enumerate()
-        .find(|(_, im)| im.dimensions() != (w, h))
-    {
-        return Err(RtiError::Fit(format!(
-            "image {j} is {}×{}, image 0 is {w}×{h}",
-            im.width(),
-            im.height()
-        )));
-    }
     let n = w as usize * h as usize;
     let raws: Vec<&[f32]> = images.iter().map(|im| im.as_raw().as_slice()).collect();
     let nl = raws.len();

@@ -15,7 +15,8 @@
 //!   [`evaluate`](RelightableTexture::evaluate),
 //!   [`sample`](RelightableTexture::sample) and
 //!   [`relight_image`](RelightableTexture::relight_image).
-//! * [`fit_ptm`], [`fit_ptm_from_lp`], [`read_lp`], [`PtmSolver`]: fitting.
+//! * [`fit_ptm`], [`fit_ptm_from_lp`], [`fit_hsh`], [`fit_hsh_from_lp`],
+//!   [`read_lp`], [`PtmSolver`], [`BasisSolver`]: fitting.
 //!
 //! Errors are [`RtiError`]; malformed input gives an `Err`, never a panic.
 //! Files from elsewhere are read within [`Limits`] (sizes checked before
@@ -30,17 +31,19 @@
 mod basis;
 mod error;
 mod fit;
+mod fit_hsh;
 mod lp;
 mod ptm;
 mod rti;
 mod texture;
 mod untrusted;
 
+pub use basis::{hsh_weights, ptm_light_from_lu_lv, Basis, HSH_TERMS};
 pub use error::{Result, RtiError};
-pub use fit::{fit_ptm, fit_ptm_from_lp, PtmSolver};
+pub use fit::{fit_ptm, fit_ptm_from_lp, BasisSolver, PtmSolver};
+pub use fit_hsh::{fit_hsh, fit_hsh_from_lp};
 pub use lp::{photograph_dimensions, read_lp, read_lp_with, read_photographs, LpEntry};
 pub use ptm::{Ptm, PtmColor, PtmFormat, PtmJpegHeader};
 pub use rti::{Rti, RTI_HSH_BASIS_TYPE, RTI_MAGIC};
-pub use basis::{hsh_weights, ptm_light_from_lu_lv, Basis, HSH_TERMS};
 pub use texture::{ColorModel, RelightableTexture};
 pub use untrusted::{Limits, DEFAULT_MAX_PIXELS};

@@ -172,15 +172,23 @@ impl Rti {
                     comments.push(c.to_string());
                     continue;
                 }
-                return Err(bad(format!("a comment line within the numeric header (at {what})")));
+                return Err(bad(format!(
+                    "a comment line within the numeric header (at {what})"
+                )));
             }
             for tok in text.split_ascii_whitespace() {
-                let what = fields.get(numbers.len()).copied().unwrap_or("end of header");
+                let what = fields
+                    .get(numbers.len())
+                    .copied()
+                    .unwrap_or("end of header");
                 if numbers.len() == fields.len() {
                     return Err(bad(format!("unexpected {tok:?} after the element size")));
                 }
                 let v = tok.parse::<u64>().map_err(|_| {
-                    bad(format!("{what}: {} is not a non-negative integer", describe_found(tok.as_bytes())))
+                    bad(format!(
+                        "{what}: {} is not a non-negative integer",
+                        describe_found(tok.as_bytes())
+                    ))
                 })?;
                 numbers.push(v);
             }
@@ -201,10 +209,14 @@ impl Rti {
             )));
         }
         if !(1..=65_535).contains(&w) || !(1..=65_535).contains(&h) {
-            return Err(bad(format!("size {w}×{h}: width and height must be 1..=65535")));
+            return Err(bad(format!(
+                "size {w}×{h}: width and height must be 1..=65535"
+            )));
         }
         if bands != 3 {
-            return Err(unsupported(format!("{bands} bands: only 3 (R, G, B) are read")));
+            return Err(unsupported(format!(
+                "{bands} bands: only 3 (R, G, B) are read"
+            )));
         }
         let order = match terms {
             4 => 2,
@@ -245,7 +257,11 @@ impl Rti {
             .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
             .collect();
         if let Some(i) = floats.iter().position(|f| !f.is_finite()) {
-            let (which, k) = if i < nt { ("scale", i) } else { ("bias", i - nt) };
+            let (which, k) = if i < nt {
+                ("scale", i)
+            } else {
+                ("bias", i - nt)
+            };
             return Err(bad(format!("{which} {k} is not finite ({})", floats[i])));
         }
         pos += floats_len;
@@ -283,7 +299,8 @@ impl Rti {
         if n == 0 || self.width > 65_535 || self.height > 65_535 {
             return Err(bad(format!("size {}×{}", self.width, self.height)));
         }
-        if self.scale.len() != nt || self.bias.len() != nt || self.coefficients.len() != n * 3 * nt {
+        if self.scale.len() != nt || self.bias.len() != nt || self.coefficients.len() != n * 3 * nt
+        {
             return Err(bad(format!(
                 "buffers do not match {}×{} order {}: {} scales, {} biases, {} coefficient bytes (want {nt}, {nt}, {})",
                 self.width,
@@ -384,7 +401,10 @@ mod tests {
         assert!(e.to_string().contains("truncated coefficients"), "{e}");
         let s = String::from_utf8_lossy(&b).replace("\n3\n2 1 3", "\n2\n2 1 3");
         let e = Rti::from_bytes_with(s.as_bytes(), "t.rti", &lim).unwrap_err();
-        assert!(e.to_string().contains("RTI type 2 (spherical harmonics)"), "{e}");
+        assert!(
+            e.to_string().contains("RTI type 2 (spherical harmonics)"),
+            "{e}"
+        );
         let i = b.windows(6).position(|w| w == b"4 2 1\n").unwrap();
         b[i + 4] = b'2';
         let e = Rti::from_bytes_with(&b, "t.rti", &lim).unwrap_err();

@@ -4,8 +4,8 @@ use std::path::Path;
 
 use image::RgbImage;
 
-use crate::error::{Result, RtiError};
 use crate::basis::{Basis, HSH_TERMS};
+use crate::error::{Result, RtiError};
 use crate::ptm::{Ptm, PtmColor};
 use crate::rti::Rti;
 use crate::untrusted::{
@@ -83,7 +83,10 @@ impl RelightableTexture {
             };
             return Self::open_relight_dir_with(dir, limits);
         }
-        let ext = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase());
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase());
         if ext.as_deref() == Some("rti") {
             return Self::from_rti_owned(Rti::read_with(path, limits)?, path);
         }

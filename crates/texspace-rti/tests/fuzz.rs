@@ -1,5 +1,6 @@
 //! Bounded, seeded fuzzing of every reader this crate has: `.ptm` (all four
-//! variants), relight `info.json` layouts and `.lp` photograph sets.
+//! variants), HSH `.rti` files, relight `info.json` layouts and `.lp`
+//! photograph sets.
 //! Mutated valid files must give `Ok` or a clean `Err`: no panic, no hang
 //! (each call under 10 s), and no allocation larger than a small multiple
 //! of the limits the call runs under (a counting allocator checks).
@@ -21,7 +22,7 @@ use common::Rng;
 use image::codecs::jpeg::JpegEncoder;
 use image::ExtendedColorType;
 use texspace_rti::{
-    read_lp_with, read_photographs, Limits, Ptm, PtmColor, PtmFormat, RelightableTexture,
+    read_lp_with, read_photographs, Limits, Ptm, PtmColor, PtmFormat, RelightableTexture, Rti,
 };
 
 /// The system allocator, remembering the largest single request per thread.
@@ -242,6 +243,49 @@ fn fuzz_ptm() {
                 let c = t.evaluate(0, 0, [0.3, 0.2, 0.9]);
                 assert!(c.iter().all(|v| (0.0..=1.0).contains(v)));
                 p.to_bytes().map_err(|e| e.to_string())?;
+                Ok(())
+            }
+            Err(e) => Err(e.to_string()),
+        }
+    });
+}
+
+#[test]
+fn fuzz_rti() {
+    let mut rng = Rng(0x271);
+    let corpus: Vec<Vec<u8>> = [(2u32, 7u32, 5u32), (3, 4, 9), (4, 3, 2)]
+        .iter()
+        .map(|&(order, w, h)| {
+            let nt = (order * order) as usize;
+            Rti {
+                width: w,
+                height: h,
+                order,
+                basis_type: 2,
+                scale: (0..nt).map(|_| rng.range(0.1, 2.0)).collect(),
+                bias: (0..nt).map(|_| rng.range(-1.0, 0.5)).collect(),
+                coefficients: (0..(w * h) as usize * 3 * nt)
+                    .map(|_| rng.below(256) as u8)
+                    .collect(),
+                comments: vec![" fuzz corpus".into()],
+            }
+            .to_bytes()
+            .unwrap()
+        })
+        .collect();
+    for (i, b) in corpus.iter().enumerate() {
+        Rti::from_bytes_with(b, format!("corpus {i}"), &limits()).unwrap();
+    }
+    let lim = limits();
+    fuzz("rti", |rng, _| {
+        let k = rng.below(corpus.len());
+        let input = mutate(rng, &corpus[k]);
+        match Rti::from_bytes_with(&input, "fuzz.rti", &lim) {
+            Ok(r) => {
+                let t = RelightableTexture::from_rti(&r).map_err(|e| e.to_string())?;
+                let c = t.evaluate(0, 0, [0.3, 0.2, 0.9]);
+                assert!(c.iter().all(|v| (0.0..=1.0).contains(v)));
+                r.to_bytes().map_err(|e| e.to_string())?;
                 Ok(())
             }
             Err(e) => Err(e.to_string()),
