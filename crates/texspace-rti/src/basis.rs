@@ -180,6 +180,7 @@ pub fn ptm_light_from_lu_lv(lu: f32, lv: f32) -> [f32; 3] {
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)]
 mod tests {
     use super::*;
     use std::f64::consts::PI;

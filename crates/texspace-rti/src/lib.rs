@@ -9,7 +9,8 @@
 //! `lw` along the surface normal.
 //!
 //! * [`Ptm`]: read `PTM_FORMAT_RGB`, `PTM_FORMAT_LRGB`, `PTM_FORMAT_JPEG_RGB`,
-//!   `PTM_FORMAT_JPEG_LRGB`; write the two uncompressed variants exactly.
+//!   `PTM_FORMAT_JPEG_LRGB`; write the two uncompressed variants exactly
+//!   and the two JPEG ones ([`PtmJpegOptions`]).
 //! * [`Rti`]: read and write HSH `.rti` files, orders 2, 3, 4.
 //! * [`RelightableTexture`]: one type for all sources, with
 //!   [`evaluate`](RelightableTexture::evaluate),
@@ -34,6 +35,7 @@ mod fit;
 mod fit_hsh;
 mod lp;
 mod ptm;
+mod ptm_jpeg;
 mod rti;
 mod texture;
 mod untrusted;
@@ -44,6 +46,7 @@ pub use fit::{fit_ptm, fit_ptm_from_lp, BasisSolver, PtmSolver};
 pub use fit_hsh::{fit_hsh, fit_hsh_from_lp};
 pub use lp::{photograph_dimensions, read_lp, read_lp_with, read_photographs, LpEntry};
 pub use ptm::{Ptm, PtmColor, PtmFormat, PtmJpegHeader};
+pub use ptm_jpeg::PtmJpegOptions;
 pub use rti::{Rti, RTI_HSH_BASIS_TYPE, RTI_MAGIC};
 pub use texture::{ColorModel, RelightableTexture};
 pub use untrusted::{Limits, DEFAULT_MAX_PIXELS};

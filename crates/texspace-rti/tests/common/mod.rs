@@ -64,3 +64,41 @@ pub fn mean_abs_diff(a: &image::RgbImage, b: &image::RgbImage) -> f64 {
         .sum();
     s as f64 / a.as_raw().len() as f64 / 255.0
 }
+
+/// A Lambertian relief (bumps and a ridge, varying albedo) rendered under
+/// `light`, 8-bit like a photograph.
+pub fn render_relief(w: u32, h: u32, light: [f32; 3]) -> image::Rgb32FImage {
+    image::Rgb32FImage::from_fn(w, h, |x, y| {
+        let u = x as f32 / w as f32 * 2.0 - 1.0;
+        let v = 1.0 - y as f32 / h as f32 * 2.0;
+        // Height z = 0.25·exp(−4(u²+v²)) + 0.1·sin(3u + 2v): its gradient.
+        let g = 0.25 * (-4.0 * (u * u + v * v)).exp();
+        let (zu, zv) = (
+            -8.0 * u * g + 0.3 * (3.0 * u + 2.0 * v).cos(),
+            -8.0 * v * g + 0.2 * (3.0 * u + 2.0 * v).cos(),
+        );
+        let n = [-zu, -zv, 1.0];
+        let nl = (n[0] * n[0] + n[1] * n[1] + 1.0).sqrt();
+        let d = ((n[0] * light[0] + n[1] * light[1] + n[2] * light[2]) / nl).max(0.0);
+        let albedo = [
+            0.55 + 0.3 * u.abs(),
+            0.6 - 0.2 * v,
+            0.45 + 0.25 * (u * v).abs(),
+        ];
+        image::Rgb(albedo.map(|a| ((a * d).clamp(0.0, 1.0) * 255.0).round() / 255.0))
+    })
+}
+
+/// A dome: rings at 15°…75° elevation plus the zenith.
+pub fn dome() -> Vec<[f32; 3]> {
+    let mut l = vec![[0.0, 0.0, 1.0]];
+    for (ring, &el) in [15f32, 30.0, 45.0, 60.0, 75.0].iter().enumerate() {
+        let n = [16, 14, 12, 8, 5][ring];
+        for i in 0..n {
+            let az = (i as f32 + 0.5 * ring as f32) / n as f32 * std::f32::consts::TAU;
+            let (e, a) = (el.to_radians(), az);
+            l.push([e.cos() * a.cos(), e.cos() * a.sin(), e.sin()]);
+        }
+    }
+    l
+}
