@@ -16,6 +16,8 @@
 //!   [`evaluate`](RelightableTexture::evaluate),
 //!   [`sample`](RelightableTexture::sample) and
 //!   [`relight_image`](RelightableTexture::relight_image).
+//! * [`refit_ptm`], [`refit_hsh`], [`relight_layout`], [`relit_difference`]:
+//!   conversion between formats (approximating ones measured).
 //! * [`fit_ptm`], [`fit_ptm_from_lp`], [`fit_hsh`], [`fit_hsh_from_lp`],
 //!   [`read_lp`], [`PtmSolver`], [`BasisSolver`]: fitting.
 //!
@@ -30,6 +32,7 @@
 #![allow(clippy::manual_is_multiple_of)]
 
 mod basis;
+mod convert;
 mod error;
 mod fit;
 mod fit_hsh;
@@ -41,6 +44,9 @@ mod texture;
 mod untrusted;
 
 pub use basis::{hsh_weights, ptm_light_from_lu_lv, Basis, HSH_TERMS};
+pub use convert::{
+    check_lights, refit_hsh, refit_lights, refit_ptm, relight_layout, relit_difference,
+};
 pub use error::{Result, RtiError};
 pub use fit::{fit_ptm, fit_ptm_from_lp, BasisSolver, PtmSolver};
 pub use fit_hsh::{fit_hsh, fit_hsh_from_lp};

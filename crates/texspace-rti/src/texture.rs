@@ -309,26 +309,8 @@ impl RelightableTexture {
             info.width as u64,
             info.height as u64,
         )?;
-        let nb = info.basis.len();
         let nplanes = info.nplanes;
-        // For each file plane p, its canonical plane index.
-        let ptm_from_relight = [5usize, 3, 4, 0, 2, 1]; // relight j -> HP i
-        let canon = |p: usize| -> usize {
-            let basis_index = |j: usize| match info.basis {
-                Basis::Ptm => ptm_from_relight[j],
-                _ => j,
-            };
-            match info.color {
-                ColorModel::Rgb => (p % 3) * nb + basis_index(p / 3),
-                ColorModel::Lrgb => {
-                    if p < 3 {
-                        nb + p
-                    } else {
-                        basis_index(p - 3)
-                    }
-                }
-            }
-        };
+        let canon = |p: usize| relight_plane_index(info.basis, info.color, p);
         let mut mul = vec![0.0; nplanes];
         let mut add = vec![0.0; nplanes];
         for p in 0..nplanes {
@@ -408,6 +390,42 @@ impl RelightableTexture {
             data,
             lights: info.lights,
         })
+    }
+
+    /// Number of coefficient planes (basis terms × 3 for RGB; terms + 3
+    /// for LRGB).
+    pub(crate) fn nplanes(&self) -> usize {
+        self.nplanes
+    }
+
+    /// Dequantised value of plane `p` (this type's plane order, see the
+    /// `data` field) at texel index `t` (row-major, top row first).
+    pub(crate) fn plane_value(&self, t: usize, p: usize) -> f32 {
+        self.data[t * self.nplanes + p] as f32 * self.mul[p] + self.add[p]
+    }
+
+    /// The texture evaluated under `light` without clamping to 0..1 (the
+    /// basis's own values: what refitting to another basis should see).
+    /// A light below the surface gives zeros.
+    pub(crate) fn render_unclamped(&self, light: [f32; 3]) -> image::Rgb32FImage {
+        let mut img = image::Rgb32FImage::new(self.width, self.height);
+        let Some(weights) = self.light_weights(light) else {
+            return img;
+        };
+        let nb = self.basis.len();
+        let mut v = [0f32; MAX_PLANES];
+        for (t, px) in img.pixels_mut().enumerate() {
+            self.texel_values(t, &mut v);
+            let dot = |off: usize| -> f32 { (0..nb).map(|k| weights[k] * v[off + k]).sum() };
+            px.0 = match self.color {
+                ColorModel::Rgb => [dot(0), dot(nb), dot(2 * nb)],
+                ColorModel::Lrgb => {
+                    let l = dot(0);
+                    [l * v[nb], l * v[nb + 1], l * v[nb + 2]]
+                }
+            };
+        }
+        img
     }
 
     /// Width in texels.
@@ -539,6 +557,28 @@ impl RelightableTexture {
             }
         };
         c.map(|x| if x.is_nan() { 0.0 } else { x.clamp(0.0, 1.0) })
+    }
+}
+
+/// For plane `p` of a relight layout (file order: `plane_{p/3}.jpg`,
+/// channel `p % 3`), its index in [`RelightableTexture`]'s plane order.
+/// relight's PTM basis order is `1, x, y, x², x·y, y²` (HP's `i` for
+/// relight's `j`: 5, 3, 4, 0, 2, 1).
+pub(crate) fn relight_plane_index(basis: Basis, color: ColorModel, p: usize) -> usize {
+    let nb = basis.len();
+    let basis_index = |j: usize| match basis {
+        Basis::Ptm => [5usize, 3, 4, 0, 2, 1][j],
+        _ => j,
+    };
+    match color {
+        ColorModel::Rgb => (p % 3) * nb + basis_index(p / 3),
+        ColorModel::Lrgb => {
+            if p < 3 {
+                nb + p
+            } else {
+                basis_index(p - 3)
+            }
+        }
     }
 }
 
