@@ -7,10 +7,10 @@ mod mesh_frames;
 mod npy;
 mod plot;
 mod procedural;
-mod ptm_cmd;
 mod relight;
 mod relight_camera;
 mod stats;
+mod texture_cmd;
 
 use clap::{Parser, Subcommand};
 
@@ -31,10 +31,11 @@ enum Command {
     Stats(stats::StatsArgs),
     /// Run the pipeline on a built-in procedural mesh and print what it finds.
     Demo(demo::DemoArgs),
-    /// Render a mesh with a relightable texture (.ptm, relight/OpenLIME, or a .lp photograph set), the light carried into texture space by M.
+    /// Render a mesh with a relightable texture (.ptm, .rti, relight/OpenLIME, or a .lp photograph set), the light carried into texture space by M.
     Relight(relight::RelightArgs),
-    /// Inspect a relightable texture (`ptm info`) or fit a PTM to a photograph set (`ptm fit`).
-    Ptm(ptm_cmd::PtmArgs),
+    /// Relightable textures (.ptm, .rti, relight/OpenLIME): `info`, `fit` from a photograph set, `convert` (alias: `ptm`).
+    #[command(alias = "ptm")]
+    Texture(texture_cmd::TextureArgs),
     /// Measure the batch engine against the copy floor and the peers (see BENCHMARKS.md).
     Bench(bench::BenchArgs),
 }
@@ -46,7 +47,7 @@ fn main() -> std::process::ExitCode {
         Command::Demo(a) => demo::run(a),
         Command::Stats(a) => stats::run(a),
         Command::Relight(a) => relight::run(a),
-        Command::Ptm(a) => ptm_cmd::run(a),
+        Command::Texture(a) => texture_cmd::run(a),
         Command::Bench(a) => bench::run(a),
     };
     match result {

@@ -34,7 +34,7 @@ pub struct RelightArgs {
     /// in its own local space).
     #[arg(long)]
     pub world: bool,
-    /// The texture: a .ptm file, a relight/OpenLIME directory or its
+    /// The texture: a .ptm or HSH .rti file, a relight/OpenLIME directory or its
     /// info.json, or a .lp photograph set (photograph selection).
     #[arg(long)]
     pub texture: PathBuf,
