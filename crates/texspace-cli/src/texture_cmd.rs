@@ -422,8 +422,8 @@ fn fit(lp: &Path, basis: BasisArg, order: u32, o: &OutArgs) -> Result<()> {
         }
         for (x, y, p) in img.enumerate_pixels() {
             let c = t.evaluate(x, y, *l);
-            for i in 0..3 {
-                let d = 255.0 * (c[i] as f64 - p.0[i].clamp(0.0, 1.0) as f64);
+            for (ci, pi) in c.iter().zip(p.0) {
+                let d = 255.0 * (*ci as f64 - pi.clamp(0.0, 1.0) as f64);
                 se += d * d;
                 n += 1;
             }
