@@ -36,7 +36,7 @@ pub struct OutArgs {
     /// Output folder in the relight/OpenLIME web layout (info.json and plane_N.jpg).
     #[arg(long)]
     pub out_dir: Option<PathBuf>,
-    /// JPEG quality (1..=100): a .ptm is then written as PTM_FORMAT_JPEG_*; the relight layout's planes (default 90).
+    /// JPEG quality (1..=100): a .ptm is then written as PTM_FORMAT_JPEG_*; the relight layout's planes (default 95).
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=100))]
     pub jpeg_quality: Option<u8>,
     /// One polynomial per channel.
@@ -106,6 +106,18 @@ fn write_output(path: &Path, bytes: &[u8]) -> Result<()> {
     tmp.write_all(bytes)
         .and_then(|_| tmp.flush())
         .with_context(|| format!("writing {}", path.display()))?;
+    // A temporary file is private (0600); the output gets the permissions
+    // of the file it replaces, else the usual rw-r--r--.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let perms = std::fs::metadata(path)
+            .map(|m| m.permissions())
+            .unwrap_or_else(|_| std::fs::Permissions::from_mode(0o644));
+        tmp.as_file()
+            .set_permissions(perms)
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
     tmp.persist(path)
         .map_err(|e| e.error)
         .with_context(|| format!("writing {}", path.display()))?;
@@ -307,7 +319,7 @@ fn write_texture(w: Written, o: &OutArgs, dir: Option<&Path>) -> Result<Written>
     match (&w, dir) {
         (Written::Layout(t), Some(d)) => {
             std::fs::create_dir_all(d).with_context(|| format!("creating {}", d.display()))?;
-            for (name, bytes) in relight_layout(t, o.jpeg_quality.unwrap_or(90))
+            for (name, bytes) in relight_layout(t, o.jpeg_quality.unwrap_or(95))
                 .with_context(|| format!("writing {}", d.display()))?
             {
                 write_output(&d.join(name), &bytes)?;

@@ -144,6 +144,14 @@ fn texture_fit_info_and_convert() {
     ]);
     assert!(t.contains("relight layout, Hsh Rgb, 20×16"), "{t}");
 
+    // Written through a temporary file, yet with ordinary permissions.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        for f in [&rti, &ptm, &jptm, &dir.join("info.json"), &dir.join("plane_0.jpg")] {
+            assert_eq!(std::fs::metadata(f).unwrap().permissions().mode() & 0o777, 0o644, "{}", f.display());
+        }
+    }
     let info = run(&["texture", "info", s(&rti)]);
     for want in [
         "format: RTI HSH",
