@@ -17,6 +17,15 @@
 //! * Evaluated with [`crate::hsh_weights`] (see there for what was checked
 //!   about the basis), the result in 0..1 units of the photographs.
 //!
+//! * The light frame is the crate's (`lu` right, `lv` up the image, `lw`
+//!   out of the surface), as for relight's HSH layout, whose basis it shares.
+//!
+//! Not verified on a real file: no RTIBuilder-written `.rti` is available
+//! to this project (see `shared/data/SOURCES.md`), so the layout above —
+//! in particular the top-first row order and the light frame — follows the
+//! format's published description and relight's HSH handling; a real file
+//! that looks upside down or mirrored would show this to be wrong.
+//!
 //! Other RTI types (1 PTM-in-RTI, 2 spherical harmonics, …), other band
 //! counts and element sizes are refused ([`RtiError::Unsupported`]);
 //! declared sizes are checked against the limits and against the bytes
