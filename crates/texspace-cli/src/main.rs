@@ -16,6 +16,7 @@ mod procedural;
 mod ptm_cmd;
 mod relight;
 mod relight_camera;
+mod relight_normal;
 mod stats;
 
 use clap::{Parser, Subcommand};

@@ -36,8 +36,16 @@ pub struct RelightArgs {
     pub world: bool,
     /// The texture: a .ptm file, a relight/OpenLIME directory or its
     /// info.json, or a .lp photograph set (photograph selection).
-    #[arg(long)]
-    pub texture: PathBuf,
+    #[arg(long, required_unless_present = "normal_map", conflicts_with = "normal_map")]
+    pub texture: Option<PathBuf>,
+    /// glTF only, instead of --texture: shade with the material's normal
+    /// texture through the file's own TANGENT (`B = cross(N, T)·w`, as glTF
+    /// viewers do), base colour from the material.
+    #[arg(long, conflicts_with_all = ["smooth", "orthonormal"])]
+    pub normal_map: bool,
+    /// With --normal-map: a white base colour instead of the material's.
+    #[arg(long, requires = "normal_map")]
+    pub white: bool,
     /// Direction towards a directional light, world space (default 1,1,1.41:
     /// azimuth 45°, elevation 45°).
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true, conflicts_with = "point_light")]
@@ -144,6 +152,8 @@ fn parse_blend(s: &str) -> Result<Selection, String> {
 pub enum Texture {
     Rti(RelightableTexture),
     Photos(PhotoSet),
+    /// A glTF material's normal map (`--normal-map`).
+    Normal(texspace_render::NormalMapped),
 }
 
 /// The input limits: `TEXSPACE_MAX_PIXELS` or the default.
@@ -168,12 +178,14 @@ impl Texture {
         match self {
             Texture::Rti(t) => t,
             Texture::Photos(p) => p,
+            Texture::Normal(n) => n,
         }
     }
     pub fn size(&self) -> (u32, u32) {
         match self {
             Texture::Rti(t) => (t.width(), t.height()),
             Texture::Photos(p) => p.size(),
+            Texture::Normal(n) => n.albedo.dimensions(),
         }
     }
 }
@@ -194,7 +206,7 @@ pub fn load_mesh(path: &Path, world: bool) -> Result<Mesh> {
 
 /// Refuses positions that are not finite or too large to render (see
 /// [`MAX_COORDINATE`]), naming the first such vertex.
-fn check_coordinates(mesh: &Mesh, path: &Path) -> Result<()> {
+pub(crate) fn check_coordinates(mesh: &Mesh, path: &Path) -> Result<()> {
     for (i, p) in mesh.positions.iter().enumerate() {
         if !p.iter().all(|c| c.is_finite()) {
             bail!("mesh {}: vertex {i} is at {p:?}: coordinates must be finite", path.display());
@@ -259,22 +271,33 @@ pub fn run(a: &RelightArgs) -> Result<()> {
     // Outputs checked against each other and the inputs before any reading.
     let mut outs = vec![("--out", a.out.as_path())];
     outs.extend(a.gif.as_deref().map(|g| ("--gif", g)));
-    let mut ins = vec![a.texture.as_path()];
+    let mut ins: Vec<&Path> = a.texture.iter().map(PathBuf::as_path).collect();
     if a.mesh != "quad" {
         ins.push(Path::new(&a.mesh));
     }
     let mut outputs = crate::output::Outputs::plan(&outs, &ins)?;
-    let mut texture = Texture::open(&a.texture, &limits)?;
+    let is_quad = a.mesh == "quad";
+    if a.normal_map && (is_quad || a.mode != Mode::Direction) {
+        bail!("--normal-map renders a glTF mesh through its own TANGENT: not with the quad or --mode vector");
+    }
+    let normal = if a.normal_map { Some(crate::relight_normal::load(Path::new(&a.mesh), a.world, a.white, &limits)?) } else { None };
+    let (mut texture, normal) = match (normal, &a.texture) {
+        (Some(n), _) => (Texture::Normal(n.shader), Some((n.mesh, n.frames))),
+        (None, Some(t)) => (Texture::open(t, &limits)?, None),
+        (None, None) => bail!("--texture or --normal-map is needed"),
+    };
     if let Texture::Photos(p) = &mut texture {
         p.selection = a.blend;
         p.key = if a.by_view { PhotoKey::View } else { PhotoKey::Light };
     }
     let (tw, th) = texture.size();
-    let is_quad = a.mesh == "quad";
     if is_quad && a.world {
         bail!("--world applies to glTF meshes, not to the built-in quad");
     }
-    let mesh = if is_quad { Mesh::quad(tw as f32 / th as f32, 1.0) } else { load_mesh(Path::new(&a.mesh), a.world)? };
+    let (mesh, normal_frames) = match normal {
+        Some((m, f)) => (m, Some(f)),
+        None => (if is_quad { Mesh::quad(tw as f32 / th as f32, 1.0) } else { load_mesh(Path::new(&a.mesh), a.world)? }, None),
+    };
 
     let (lo, hi) = mesh.bounds();
     let centre = [0, 1, 2].map(|k| 0.5 * (lo[k] + hi[k]));
@@ -339,7 +362,7 @@ pub fn run(a: &RelightArgs) -> Result<()> {
         let (m, f) = mesh.with_vertex_frames(grid, &frame, a.threads)?;
         (m, Some(f))
     } else {
-        (mesh, None)
+        (mesh, normal_frames)
     };
     let frames = match (&vframes, a.orthonormal) {
         (Some(f), _) => FrameSource::PerVertex(f),

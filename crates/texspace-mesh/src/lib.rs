@@ -42,6 +42,7 @@
 mod error;
 mod gltf_doc;
 mod gltf_edit;
+mod gltf_image;
 mod gltf_read;
 mod gltf_write;
 mod mesh;
@@ -58,6 +59,7 @@ use std::path::Path;
 pub use error::{Location, MeshError};
 pub use gltf_doc::{GltfDoc, PrimitiveGeometry, PrimitiveInfo};
 pub use gltf_edit::{CornerAttribute, EditReport};
+pub use gltf_image::{MaterialMap, MaterialTexture};
 pub use gltf_read::read_gltf;
 pub use mikk::{mikktspace_corners, MikkTangents};
 pub use mtl::{read_obj_material, ObjMaterial};

@@ -42,10 +42,12 @@ mod normalmap;
 mod photos;
 mod raster;
 pub mod sheet;
+mod tangent_frames;
 
 pub use camera::{Camera, Projection};
 pub use normalmap::NormalMapped;
 pub use photos::{PhotoKey, PhotoSet, Selection};
+pub use tangent_frames::{gltf_tangent_frames, TangentFrameError};
 
 use crate::math::{dot32, mat_vec32, norm32};
 use core::fmt;
