@@ -26,6 +26,9 @@ pub struct NormalMappedMesh {
 /// TEXCOORD_0). `white`: ignore the base colour (texture and factor).
 pub fn load(path: &Path, world: bool, white: bool, limits: &Limits) -> Result<NormalMappedMesh> {
     let name = path.display();
+    if !path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb")) {
+        bail!("mesh {name}: --normal-map reads a glTF's material and TANGENT: give a .gltf or .glb (`texspace frames MESH --out MESH.glb` makes one)");
+    }
     let m = texspace_mesh::read_mesh(path, &ReadOptions { flip_v: true, world, ..Default::default() }).with_context(|| format!("mesh {name}"))?;
     if m.indices.is_empty() {
         bail!("mesh {name}: no triangles");

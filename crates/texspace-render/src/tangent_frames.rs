@@ -59,3 +59,26 @@ pub fn gltf_tangent_frames(normals: &[[f32; 3]], tangents: &[[f32; 4]]) -> Resul
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bitangent_is_cross_n_t_times_w() {
+        let f = gltf_tangent_frames(&[[0.0, 0.0, 2.0]; 2], &[[3.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, -1.0]]).unwrap();
+        assert_eq!(f[0], [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
+        assert_eq!(f[1][1], [0.0, -1.0, 0.0]);
+    }
+
+    #[test]
+    fn bad_vertices_are_named() {
+        let n = [[0.0, 0.0, 1.0]; 3];
+        let bad = [([1.0, 0.0, 0.0, 0.0], "w = 0"), ([0.0, 0.0, 1.0, 1.0], "parallel"), ([f32::NAN, 0.0, 0.0, 1.0], "not finite")];
+        for (t, what) in bad {
+            let e = gltf_tangent_frames(&n, &[[1.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 1.0], t]).unwrap_err();
+            assert_eq!(e.vertex, 2);
+            assert!(e.message.contains(what), "{}", e.message);
+        }
+    }
+}
