@@ -15,6 +15,7 @@ mod plot;
 mod procedural;
 mod relight;
 mod relight_camera;
+mod relight_normal;
 mod stats;
 mod texture_cmd;
 
