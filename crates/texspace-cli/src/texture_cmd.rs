@@ -281,6 +281,11 @@ impl Written {
 /// Refuses an output that is an input (the same path, or the same file by
 /// device and inode), before anything is read.
 fn refuse_same(inputs: &[&Path], out: &Path) -> Result<()> {
+    // A folder still to be made (a new --out-dir) holds no input.
+    let folder = out.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    if !folder.is_dir() {
+        return Ok(());
+    }
     Outputs::plan(&[("--out", out)], inputs).map(drop)
 }
 

@@ -199,8 +199,10 @@ fn ptm_and_png_outputs_are_renamed_into_place() {
     assert!(o.status.success(), "{}", err(&o));
     assert_eq!(std::fs::read(&keep2).unwrap(), b"keep me too", "the PNG was written in place");
     assert_eq!(image::open(&png).unwrap().width(), 16);
-    // The photographs are inputs of `ptm fit` too.
-    let o = bin().args(["ptm", "fit"]).arg(&lp).arg("--out").arg(d.path().join("p3.png")).output().unwrap();
+    // The photographs are inputs of `ptm fit` too (the same file by inode:
+    // a .ptm name hard-linked to a photograph).
+    std::fs::hard_link(d.path().join("p3.png"), d.path().join("p3.ptm")).unwrap();
+    let o = bin().args(["ptm", "fit"]).arg(&lp).arg("--out").arg(d.path().join("p3.ptm")).output().unwrap();
     assert!(!o.status.success() && err(&o).contains("also an input"), "{}", err(&o));
     assert!(hidden(d.path()).is_empty(), "{:?}", hidden(d.path()));
 }

@@ -222,7 +222,7 @@ fn texture_fit_info_and_convert() {
 
     // Refusals.
     let e = fails(&["texture", "convert", s(&rti), "--out", s(&rti)]);
-    assert!(e.contains("the output is the input"), "{e}");
+    assert!(e.contains("is also an input"), "{e}");
     let e = fails(&[
         "texture",
         "fit",
