@@ -57,5 +57,17 @@ echo "== cargo build -p texspace-cli (for texspace stats --json)"
 CARGO_TARGET_DIR="$CLI_TARGET" cargo build -q -p texspace-cli
 export TEXSPACE_CLI="$CLI_TARGET/debug/texspace"
 
+# The zip users install: rebuilt when the package or the add-on changes.
+EXT="$ROOT/target/blender-extension"
+ZKEY="$(echo "$KEY" | cat - $(git ls-files blender/texspace_blender blender/build_extension.sh) | sha256sum | cut -c1-16)"
+if [ ! -f "$EXT/.key" ] || [ "$(cat "$EXT/.key")" != "$ZKEY" ]; then
+  echo "== blender/build_extension.sh"
+  rm -rf "$EXT"
+  CARGO_TARGET_DIR="$PY_TARGET" PYTHON="$VENV/bin/python" bash blender/build_extension.sh "$EXT"
+  echo "$ZKEY" > "$EXT/.key"
+fi
+ZIP="$(ls "$ROOT"/target/blender-extension/texspace-*.zip 2>/dev/null | head -n1 || true)"
+[ -n "$ZIP" ] && export TEXSPACE_BLENDER_ZIP="$ZIP"
+
 echo "== pytest blender/tests (headless Blender $BPY_VERSION)"
 exec "$VENV/bin/pytest" -q -p no:cacheprovider blender/tests "$@"
