@@ -33,6 +33,7 @@ from ._api import (
     mesh_lights,
     point_matrices,
 )
+from ._textures import Texture, fit_ptm, open_texture, relight_mesh
 from ._trimesh import from_trimesh, trimesh_arrays
 from ._vertex import (
     VERTEX_BORROWED,
@@ -73,4 +74,8 @@ __all__ = [
     "VERTEX_SPLIT",
     "mikktspace_tangents",
     "vertex_frames",
+    "Texture",
+    "fit_ptm",
+    "open_texture",
+    "relight_mesh",
 ]

@@ -6,12 +6,18 @@ precision (``float32`` or ``float64``, chosen by ``positions``/``frames``),
 ``uint32`` indices, and fill ``out``/``status`` in place.
 """
 
-from typing import Any, Dict, Optional, Tuple, Union
+import os
+from typing import Any, Dict, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 from numpy.typing import NDArray
 
 __all__ = [
+    "Texture",
+    "fit_ptm_arrays",
+    "fit_ptm_lp",
+    "open_texture",
+    "relight_mesh",
     "frames",
     "mesh_lights",
     "transform_lights",
@@ -91,3 +97,40 @@ def mikktspace_tangents(
     uvs: NDArray[np.float32],
     indices: Optional[NDArray[np.uint32]],
 ) -> Dict[str, NDArray[Any]]: ...
+@final
+class Texture:
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
+    @property
+    def basis(self) -> str: ...
+    @property
+    def color_model(self) -> str: ...
+    @property
+    def source(self) -> str: ...
+    @property
+    def listed_lights(self) -> NDArray[np.float32]: ...
+    def ptm_coefficients(self) -> Optional[NDArray[np.float32]]: ...
+    def ptm_rgb(self) -> Optional[NDArray[np.uint8]]: ...
+    def evaluate(self, light: Tuple[float, float, float]) -> NDArray[np.float32]: ...
+    def write_ptm(self, path: Union[str, "os.PathLike[str]"]) -> None: ...
+def open_texture(path: Union[str, "os.PathLike[str]"]) -> Texture: ...
+def fit_ptm_arrays(lights: Sequence[Tuple[float, float, float]], images: NDArray[np.float32], color_model: str) -> Texture: ...
+def fit_ptm_lp(lp: Union[str, "os.PathLike[str]"], color_model: str) -> Texture: ...
+def relight_mesh(
+    texture: Texture,
+    positions: Sequence[Sequence[float]],
+    uvs: Sequence[Sequence[float]],
+    indices: Sequence[Sequence[int]],
+    light: Tuple[float, float, float],
+    eye: Tuple[float, float, float],
+    target: Tuple[float, float, float],
+    up: Tuple[float, float, float],
+    fov_y_degrees: Optional[float],
+    ortho_height: Optional[float],
+    size: Tuple[int, int],
+    samples: int,
+    rule: Union[str, float],
+    depth: float,
+) -> Tuple[NDArray[np.float32], NDArray[np.float32]]: ...

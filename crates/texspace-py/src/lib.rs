@@ -14,6 +14,7 @@
 
 mod args;
 mod per_vertex;
+mod textures;
 
 use args::{batch_error, byte_range, check_shape, chunked, first_non_finite, guard, non_finite_error, options, parse_threads, readonly, value_error, writable, write_status};
 use numpy::{Element, PyArray1, PyArrayMethods, PyReadonlyArray2, PyReadonlyArray3, PyReadwriteArray1, PyReadwriteArray3, PyUntypedArrayMethods};
@@ -463,6 +464,7 @@ fn _texspace(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(normalize_rule, m)?)?;
     m.add_function(wrap_pyfunction!(per_vertex::vertex_frames, m)?)?;
     m.add_function(wrap_pyfunction!(per_vertex::mikktspace_tangents, m)?)?;
+    textures::register(m)?;
     m.add("ISOTROPY_TOLERANCE", texspace::ISOTROPY_TOLERANCE)?;
     m.add("RULES", PyTuple::new(m.py(), NormalScale::NAMED.iter().map(|r| r.name()))?)?;
     Ok(())
