@@ -32,7 +32,7 @@ fi
 
 # The cache key: the bpy pin and everything the texspace wheel is built from.
 KEY="$(cat tests.d/blender.sh python/pyproject.toml Cargo.lock \
-        $(git ls-files python/texspace crates/texspace crates/texspace-py) 2>/dev/null | sha256sum | cut -c1-16)"
+        $(git ls-files python/texspace crates/texspace crates/texspace-py crates/texspace-rti crates/texspace-render) 2>/dev/null | sha256sum | cut -c1-16)"
 if [ ! -f "$VENV/.texspace-key" ] || [ "$(cat "$VENV/.texspace-key")" != "$KEY" ]; then
   echo "== venv $VENV (bpy==$BPY_VERSION)"
   if [ ! -x "$VENV/bin/python" ] || ! "$VENV/bin/python" -c "import bpy" 2>/dev/null; then

@@ -12,9 +12,9 @@ from __future__ import annotations
 
 import bpy
 
-from . import operators, panel
+from . import operators, panel, relight
 
-_CLASSES = (*operators.CLASSES, *panel.CLASSES)
+_CLASSES = (*operators.CLASSES, *relight.CLASSES, *panel.CLASSES)
 
 
 def register() -> None:

@@ -20,6 +20,7 @@ class TEXSPACE_PT_sidebar(bpy.types.Panel):
         col.operator("texspace.compute_frames", icon="ORIENTATION_NORMAL")
         col.operator("texspace.analyze", icon="VIEWZOOM")
         col.operator("texspace.compare_tangents", icon="ARROW_LEFTRIGHT")
+        col.operator("texspace.relight_material", icon="LIGHT_SUN")
         obj = context.active_object
         if obj is None or obj.type != "MESH":
             layout.label(text="Select a mesh")

@@ -1,0 +1,110 @@
+"""relight_material in Cycles (CPU) against texspace's software renderer
+(texspace.relight_mesh, crates/texspace-render) of the same texture on the
+same plane, and its response to "Light Direction"."""
+
+from __future__ import annotations
+
+import math
+
+import bpy
+import numpy as np
+import pytest
+import texspace
+
+from _scenes import plane
+
+SIZE = 24
+
+
+def ptm_file(tmp_path, color_model):
+    # A smooth synthetic PTM, 12×12 texels, fitted from exact biquadratics.
+    rng = np.random.default_rng(3)
+    h = w = 12
+    yy, xx = np.mgrid[0:h, 0:w] / (h - 1)
+    coef = np.zeros((h, w, 3, 6))
+    for c in range(3):
+        coef[..., c, 5] = 110 + 30 * np.sin(3 * xx + c) * np.cos(2 * yy)
+        coef[..., c, 3] = 40 * np.cos(2 * yy + c)
+        coef[..., c, 4] = 35 * np.sin(2 * xx - c)
+        coef[..., c, 0:3] = rng.uniform(-10, 10, 3)
+    k = np.arange(16)
+    el = np.radians(25 + 25 * (k % 3))
+    az = 2 * np.pi * k / 16
+    lights = np.stack([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)], 1)
+    wts = lambda l: np.array([l[0] ** 2, l[1] ** 2, l[0] * l[1], l[0], l[1], 1.0])  # noqa: E731
+    images = np.stack([np.clip(coef @ wts(l) / 255, 0, 1) for l in lights]).astype(np.float32)
+    t = texspace.fit_ptm(lights, images, color_model=color_model)
+    p = tmp_path / f"synthetic-{color_model}.ptm"
+    t.write_ptm(p)
+    return p, texspace.open_texture(p)
+
+
+def cycles_render(tmp_path, light, name):
+    s = bpy.context.scene
+    if s.camera is None:
+        bpy.ops.object.camera_add(location=(0, 0, 10), rotation=(0, 0, 0))
+        cam = bpy.context.active_object
+        cam.data.type = "ORTHO"
+        cam.data.ortho_scale = 2.0
+        s.camera = cam
+    s.render.engine = "CYCLES"
+    s.cycles.device = "CPU"
+    s.cycles.samples = 16
+    s.cycles.use_denoising = False
+    s.cycles.filter_width = 0.01
+    s.render.resolution_x = s.render.resolution_y = SIZE
+    s.render.resolution_percentage = 100
+    s.render.image_settings.file_format = "OPEN_EXR"
+    s.render.image_settings.color_depth = "32"
+    s.world = s.world or bpy.data.worlds.new("w")
+    s.world.color = (0, 0, 0)
+    mat = bpy.data.objects["Plane"].data.materials[0]
+    group = next(n for n in mat.node_tree.nodes if n.type == "GROUP")
+    group.inputs["Light Direction"].default_value = light
+    s.render.filepath = str(tmp_path / f"{name}.exr")
+    bpy.ops.render.render(write_still=True)
+    img = bpy.data.images.load(s.render.filepath)
+    px = np.empty(SIZE * SIZE * 4, np.float32)
+    img.pixels.foreach_get(px)
+    bpy.data.images.remove(img)
+    return px.reshape(SIZE, SIZE, 4)[::-1, :, :3]  # top row first
+
+
+def software_render(t, light, turn=0.0):
+    r = np.array([[math.cos(turn), -math.sin(turn), 0], [math.sin(turn), math.cos(turn), 0], [0, 0, 1]])
+    p = (np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]]) @ r.T).tolist()
+    c = [[0, 0], [1, 0], [1, 1], [0, 1]]
+    color, cov = texspace.relight_mesh(t, p, c, [[0, 1, 2], [0, 2, 3]], light, eye=(0, 0, 10), ortho_height=2.0, size=(SIZE, SIZE), samples=4)
+    assert (cov == 1).all()
+    return color
+
+
+@pytest.mark.parametrize("color_model,turn", [("rgb", 0.0), ("lrgb", 0.0), ("rgb", math.pi / 2)], ids=["rgb", "lrgb", "rgb-turned"])
+def test_cycles_relight_matches_software_renderer_and_follows_the_light(tmp_path, color_model, turn):
+    # "turned": the object rotated 90° about z (its attributes stay in object
+    # space; the group carries the world light into it).
+    path, t = ptm_file(tmp_path, color_model)
+    o = plane()
+    o.rotation_euler = (0, 0, turn)
+    assert bpy.ops.texspace.relight_material(filepath=str(path)) == {"FINISHED"}
+    mat = o.data.materials[0]
+    assert any(n.type == "GROUP" and n.node_tree.name.startswith("texspace relight") for n in mat.node_tree.nodes)
+    renders = {}
+    for name, light in {"a": (0.5, 0.3, 0.81), "b": (-0.6, -0.2, 0.77)}.items():
+        mine = cycles_render(tmp_path, light, name + color_model)
+        ref = software_render(t, light, turn)
+        err = np.abs(mine - ref)
+        print(color_model, name, "mean abs", err.mean(), "max", err.max())
+        # Bound: Cycles samples 16 jittered points per pixel and texspace-render
+        # a 4×4 grid; both filter the same bilinear texture, so they differ
+        # by the texture's variation within a pixel (measured mean 1e-5, max
+        # 7e-4 of full scale): mean < 1e-4, max < 3e-3.
+        assert err.mean() < 1e-4 and err.max() < 3e-3
+        renders[name] = mine
+    assert np.abs(renders["a"] - renders["b"]).mean() > 0.05  # the light moved the shading
+
+
+def test_relight_material_refuses_what_it_cannot_evaluate(tmp_path):
+    plane()
+    with pytest.raises(RuntimeError, match="nope.ptm"):
+        bpy.ops.texspace.relight_material(filepath=str(tmp_path / "nope.ptm"))

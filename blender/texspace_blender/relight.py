@@ -1,0 +1,215 @@
+"""relight_material: a PTM as a Blender material whose node group
+"texspace relight" carries a world-space light into each pixel's texture
+space with the frames of compute_frames (M = [∂p/∂s; ∂p/∂t; (b/a)·n̂],
+Eq. 14) and evaluates HP's biquadratic there (SPEC §7).
+
+The coefficients come from ``texspace.open_texture`` (the Python package)
+and are packed into the .blend as float images: image ``k`` holds
+``a_k/255`` per channel (an LRGB PTM's luminance coefficient in all three),
+and a colour image holds LRGB's per-texel colour (white for RGB), so that
+``colour = clamp((Σ_k w_k·image_k) ⊙ colour image)`` with
+``w = (lu², lv², lu·lv, lu, lv, 1)`` — texspace-rti's evaluation. A light
+below the surface (``lw ≤ 0``) gives black.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any, List
+
+import bpy
+import numpy as np
+import texspace
+
+from . import operators
+
+GROUP = "texspace relight"
+
+
+def _image(name: str, rgb: np.ndarray) -> Any:
+    """A packed float image from ``(H, W, 3)`` rows top first."""
+    h, w, _ = rgb.shape
+    img = bpy.data.images.new(name, w, h, alpha=True, float_buffer=True)
+    img.colorspace_settings.name = "Non-Color"
+    rgba = np.ones((h, w, 4), np.float32)
+    rgba[..., :3] = rgb[::-1]  # Blender's rows are bottom first (V-up)
+    img.pixels.foreach_set(rgba.ravel())
+    img.pack()
+    return img
+
+
+def pack_planes(t: Any, stem: str) -> List[Any]:
+    a = t.ptm_coefficients()
+    if a is None:
+        raise ValueError(f"{t.source}: basis {t.basis!r} ({t.color_model}): only PTM files give their coefficient planes to texspace yet")
+    h, w = a.shape[:2]
+    if t.color_model == "rgb":
+        planes = [np.stack([a[..., c * 6 + k] for c in range(3)], -1) / 255.0 for k in range(6)]
+        color = np.ones((h, w, 3), np.float32)
+    else:
+        planes = [np.repeat(a[..., k : k + 1], 3, -1) / 255.0 for k in range(6)]
+        color = t.ptm_rgb().astype(np.float32) / 255.0
+    imgs = [_image(f"{stem} a{k}", p.astype(np.float32)) for k, p in enumerate(planes)]
+    imgs.append(_image(f"{stem} colour", color))
+    return imgs
+
+
+def _math(nt: Any, op: str, a: Any, b: Any = None, x: int = 0, y: int = 0) -> Any:
+    n = nt.nodes.new("ShaderNodeMath")
+    n.operation = op
+    n.location = (x, y)
+    nt.links.new(a, n.inputs[0])
+    if b is not None:
+        if isinstance(b, (int, float)):
+            n.inputs[1].default_value = b
+        else:
+            nt.links.new(b, n.inputs[1])
+    return n.outputs[0]
+
+
+def _vmath(nt: Any, op: str, a: Any, b: Any = None, x: int = 0, y: int = 0) -> Any:
+    n = nt.nodes.new("ShaderNodeVectorMath")
+    n.operation = op
+    n.location = (x, y)
+    nt.links.new(a, n.inputs[0])
+    if b is not None:
+        if isinstance(b, tuple):
+            n.inputs[1].default_value = b
+        elif op == "SCALE":
+            nt.links.new(b, n.inputs["Scale"])
+        else:
+            nt.links.new(b, n.inputs[1])
+    return n.outputs["Value" if op == "DOT_PRODUCT" else "Vector"]
+
+
+def _attribute(nt: Any, name: str, y: int) -> Any:
+    n = nt.nodes.new("ShaderNodeAttribute")
+    n.attribute_type = "GEOMETRY"
+    n.attribute_name = name
+    n.location = (-900, y)
+    return n
+
+
+def build_group(images: List[Any], uv_map: str) -> Any:
+    g = bpy.data.node_groups.new(GROUP, "ShaderNodeTree")
+    g.interface.new_socket("Light Direction", in_out="INPUT", socket_type="NodeSocketVector")
+    g.interface.new_socket("Color", in_out="OUTPUT", socket_type="NodeSocketColor")
+    g.interface.new_socket("Texture Light", in_out="OUTPUT", socket_type="NodeSocketVector")
+    nt = g
+    gin = nt.nodes.new("NodeGroupInput")
+    gin.location = (-1300, 0)
+    gout = nt.nodes.new("NodeGroupOutput")
+    gout.location = (1400, 0)
+    # World light → object space (the attributes are object-space rows).
+    vt = nt.nodes.new("ShaderNodeVectorTransform")
+    vt.vector_type, vt.convert_from, vt.convert_to = "VECTOR", "WORLD", "OBJECT"
+    vt.location = (-1100, 200)
+    nt.links.new(gin.outputs["Light Direction"], vt.inputs[0])
+    lo = vt.outputs[0]
+    geo = nt.nodes.new("ShaderNodeNewGeometry")
+    geo.location = (-1300, -300)
+    nn = nt.nodes.new("ShaderNodeVectorTransform")
+    nn.vector_type, nn.convert_from, nn.convert_to = "NORMAL", "WORLD", "OBJECT"
+    nn.location = (-1100, -300)
+    nt.links.new(geo.outputs["Normal"], nn.inputs[0])
+    n_hat = _vmath(nt, "NORMALIZE", nn.outputs[0], x=-900, y=-300)
+    dpds = _attribute(nt, "texspace_dpds", 300).outputs["Vector"]
+    dpdt = _attribute(nt, "texspace_dpdt", 100).outputs["Vector"]
+    ba = _attribute(nt, "texspace_normal_scale", -100).outputs["Fac"]
+    # (lu, lv, lw) = normalise(M·L), M's rows ∂p/∂s, ∂p/∂t, (b/a)·n̂ (Eq. 14).
+    lu = _vmath(nt, "DOT_PRODUCT", dpds, lo, -700, 300)
+    lv = _vmath(nt, "DOT_PRODUCT", dpdt, lo, -700, 100)
+    lw = _math(nt, "MULTIPLY", _vmath(nt, "DOT_PRODUCT", n_hat, lo, -700, -200), ba, -550, -100)
+    comb = nt.nodes.new("ShaderNodeCombineXYZ")
+    comb.location = (-450, 100)
+    for i, s in enumerate((lu, lv, lw)):
+        nt.links.new(s, comb.inputs[i])
+    lt = _vmath(nt, "NORMALIZE", comb.outputs[0], x=-300, y=100)
+    nt.links.new(lt, gout.inputs["Texture Light"])
+    sep = nt.nodes.new("ShaderNodeSeparateXYZ")
+    sep.location = (-150, 100)
+    nt.links.new(lt, sep.inputs[0])
+    u, v, w = sep.outputs
+    weights = [_math(nt, "MULTIPLY", u, u, 0, 400), _math(nt, "MULTIPLY", v, v, 0, 300), _math(nt, "MULTIPLY", u, v, 0, 200), u, v, None]
+    uv = nt.nodes.new("ShaderNodeUVMap")
+    uv.uv_map = uv_map
+    uv.location = (0, -300)
+    acc = None
+    for k, img in enumerate(images):
+        tex = nt.nodes.new("ShaderNodeTexImage")
+        tex.image = img
+        tex.interpolation = "Linear"
+        tex.extension = "EXTEND"
+        tex.location = (200, 500 - 250 * k)
+        nt.links.new(uv.outputs["UV"], tex.inputs["Vector"])
+        col = tex.outputs["Color"]
+        if k == 6:  # the colour image
+            acc = _vmath(nt, "MULTIPLY", acc, col, 700, -300)
+            continue
+        term = col if weights[k] is None else _vmath(nt, "SCALE", col, weights[k], 500, 500 - 250 * k)
+        acc = term if acc is None else _vmath(nt, "ADD", acc, term, 600, 500 - 250 * k)
+    lit = _math(nt, "GREATER_THAN", w, 0.0, 700, 0)
+    acc = _vmath(nt, "SCALE", acc, lit, 850, -100)
+    acc = _vmath(nt, "MAXIMUM", acc, (0.0, 0.0, 0.0), 1000, -100)
+    acc = _vmath(nt, "MINIMUM", acc, (1.0, 1.0, 1.0), 1150, -100)
+    nt.links.new(acc, gout.inputs["Color"])
+    return g
+
+
+def make_material(obj: Any, filepath: str, light=(0.0, 0.0, 1.0)) -> Any:
+    t = texspace.open_texture(filepath)
+    mesh = obj.data
+    if mesh.attributes.get("texspace_dpds") is None:
+        operators.write_frames(mesh, "ESTIMATE", 1.0, "DIRECTION", "")
+    stem = os.path.basename(os.path.normpath(filepath))
+    images = pack_planes(t, stem)
+    group = build_group(images, mesh.uv_layers.active.name)
+    mat = bpy.data.materials.new(f"texspace relight {stem}")
+    mat.use_nodes = True
+    nt = mat.node_tree
+    nt.nodes.clear()
+    node = nt.nodes.new("ShaderNodeGroup")
+    node.node_tree = group
+    node.inputs["Light Direction"].default_value = light
+    emit = nt.nodes.new("ShaderNodeEmission")
+    emit.location = (250, 0)
+    out = nt.nodes.new("ShaderNodeOutputMaterial")
+    out.location = (450, 0)
+    nt.links.new(node.outputs["Color"], emit.inputs["Color"])
+    nt.links.new(emit.outputs["Emission"], out.inputs["Surface"])
+    mesh.materials.clear()
+    mesh.materials.append(mat)
+    return mat
+
+
+class TEXSPACE_OT_relight_material(bpy.types.Operator):
+    """Give the active mesh a material that relights a PTM by the group input "Light Direction" (world space)"""
+
+    bl_idname = "texspace.relight_material"
+    bl_label = "Relight Material"
+    bl_options = {"REGISTER", "UNDO"}
+
+    filepath: bpy.props.StringProperty(name="Texture", subtype="FILE_PATH")  # type: ignore[valid-type]
+
+    @classmethod
+    def poll(cls, context: Any) -> bool:
+        o = context.active_object
+        return o is not None and o.type == "MESH"
+
+    def invoke(self, context: Any, event: Any) -> set:
+        context.window_manager.fileselect_add(self)
+        return {"RUNNING_MODAL"}
+
+    def execute(self, context: Any) -> set:
+        obj = context.active_object
+        try:
+            with operators._ObjectMode(context):
+                mat = make_material(obj, bpy.path.abspath(self.filepath))
+        except (OSError, ValueError) as e:
+            self.report({"ERROR"}, str(e))
+            return {"CANCELLED"}
+        self.report({"INFO"}, f"{obj.name}: material {mat.name!r}")
+        return {"FINISHED"}
+
+
+CLASSES = (TEXSPACE_OT_relight_material,)
