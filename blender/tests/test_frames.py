@@ -163,3 +163,12 @@ def test_selected_objects_all_get_attributes():
     a.select_set(True)
     run()
     assert "texspace_dpds" in a.data.attributes and "texspace_dpds" in b.data.attributes
+
+
+def test_edit_mode_is_left_for_the_computation_and_restored():
+    o = uv_sphere()
+    bpy.ops.object.mode_set(mode="EDIT")
+    run()
+    assert bpy.context.mode == "EDIT_MESH"
+    bpy.ops.object.mode_set(mode="OBJECT")
+    assert len(o.data.attributes["texspace_dpds"].data) == len(o.data.loops)
