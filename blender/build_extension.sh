@@ -7,7 +7,8 @@
 #   bash blender/build_extension.sh [OUT_DIR]     # default target/blender-extension
 #
 # Environment: PYTHON (default python3; needs pip), CARGO_TARGET_DIR (default
-# target/py-build, shared with python/run_tests.sh).
+# target/py-build, shared with python/run_tests.sh), TEXSPACE_WHEEL (a wheel
+# already built from python/, bundled instead of building one).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 OUT="${1:-$ROOT/target/blender-extension}"
@@ -18,8 +19,13 @@ export PIP_DISABLE_PIP_VERSION_CHECK=1
 STAGE="$OUT/stage"
 rm -rf "$STAGE"
 mkdir -p "$STAGE/wheels"
-echo "== texspace wheel (cargo target: $CARGO_TARGET_DIR)"
-"$PYTHON" -m pip wheel -q --no-deps -w "$STAGE/wheels" "$ROOT/python"
+if [ -n "${TEXSPACE_WHEEL:-}" ]; then
+  echo "== texspace wheel: $TEXSPACE_WHEEL (prebuilt)"
+  cp "$TEXSPACE_WHEEL" "$STAGE/wheels/"
+else
+  echo "== texspace wheel (cargo target: $CARGO_TARGET_DIR)"
+  "$PYTHON" -m pip wheel -q --no-deps -w "$STAGE/wheels" "$ROOT/python"
+fi
 WHEEL="$(cd "$STAGE/wheels" && ls texspace-*.whl | head -n1)"
 [ -n "$WHEEL" ] || { echo "no wheel built" >&2; exit 1; }
 

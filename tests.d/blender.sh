@@ -46,8 +46,10 @@ if [ ! -f "$VENV/.texspace-key" ] || [ "$(cat "$VENV/.texspace-key")" != "$KEY" 
       exit 0
     fi
   fi
-  echo "== pip install ./python into it (cargo target: $PY_TARGET)"
-  CARGO_TARGET_DIR="$PY_TARGET" "$VENV/bin/python" -m pip install -q --force-reinstall --no-deps "$ROOT/python"
+  echo "== texspace wheel from ./python, installed into it (cargo target: $PY_TARGET)"
+  rm -rf "$ROOT/target/blender-wheel"
+  CARGO_TARGET_DIR="$PY_TARGET" "$VENV/bin/python" -m pip wheel -q --no-deps -w "$ROOT/target/blender-wheel" "$ROOT/python"
+  "$VENV/bin/python" -m pip install -q --force-reinstall --no-deps "$ROOT"/target/blender-wheel/texspace-*.whl
   echo "$KEY" > "$VENV/.texspace-key"
 else
   echo "== venv $VENV (cached)"
@@ -63,7 +65,8 @@ ZKEY="$(echo "$KEY" | cat - $(git ls-files blender/texspace_blender blender/buil
 if [ ! -f "$EXT/.key" ] || [ "$(cat "$EXT/.key")" != "$ZKEY" ]; then
   echo "== blender/build_extension.sh"
   rm -rf "$EXT"
-  CARGO_TARGET_DIR="$PY_TARGET" PYTHON="$VENV/bin/python" bash blender/build_extension.sh "$EXT"
+  TEXSPACE_WHEEL="$(ls "$ROOT"/target/blender-wheel/texspace-*.whl | head -n1)" \
+    PYTHON="$VENV/bin/python" bash blender/build_extension.sh "$EXT"
   echo "$ZKEY" > "$EXT/.key"
 fi
 ZIP="$(ls "$ROOT"/target/blender-extension/texspace-*.zip 2>/dev/null | head -n1 || true)"
