@@ -46,6 +46,7 @@ def test_fit_from_arrays_recovers_the_biquadratic_within_quantisation():
     coef, lights, images = synthetic()
     t = texspace.fit_ptm(lights, images, color_model="rgb")
     assert (t.width, t.height, t.basis, t.color_model) == (4, 3, "ptm", "rgb")
+    assert t.terms == 6
     got = t.ptm_coefficients()
     assert got.shape == (3, 4, 18)
     # 8-bit quantisation over each coefficient's range: within range/254/2.
@@ -139,6 +140,7 @@ def test_real_files_open():
         d = SHARED / "ptm" / name
         r = texspace.open_texture(d)
         assert r.basis == basis and r.listed_lights.shape[1] == 3 and len(r.listed_lights) > 0
+        assert r.terms == {"hsh": 9, "ptm": 6}[basis]
         assert r.ptm_coefficients() is None
         img = r.evaluate([0, 0, 1])
         assert img.shape == (r.height, r.width, 3) and 0.05 < img.mean() < 0.95

@@ -41,8 +41,13 @@ class Texture:
 
     @property
     def basis(self) -> str:
-        """``"ptm"`` (6 terms) or ``"hsh"`` (9 terms)."""
+        """``"ptm"`` (6 terms) or ``"hsh"`` (hemispherical harmonics of order 2, 3 or 4: see ``terms``)."""
         return str(self._t.basis)
+
+    @property
+    def terms(self) -> int:
+        """Basis terms per colour channel: PTM 6; HSH 4, 9 or 16 (orders 2, 3, 4)."""
+        return int(self._t.terms)
 
     @property
     def color_model(self) -> str:

@@ -59,13 +59,19 @@ impl Texture {
     fn height(&self) -> u32 {
         self.inner.height()
     }
-    /// ``"ptm"`` (6 terms) or ``"hsh"`` (9 terms).
+    /// ``"ptm"`` (6 terms) or ``"hsh"`` (4, 9 or 16 terms: HSH of order
+    /// 2, 3 or 4, see ``terms``).
     #[getter]
     fn basis(&self) -> &'static str {
         match self.inner.basis() {
             Basis::Ptm => "ptm",
-            Basis::Hsh => "hsh",
+            Basis::Hsh2 | Basis::Hsh | Basis::Hsh4 => "hsh",
         }
+    }
+    /// Number of basis terms per colour channel (PTM 6; HSH 4, 9 or 16).
+    #[getter]
+    fn terms(&self) -> usize {
+        self.inner.basis().len()
     }
     /// ``"rgb"`` or ``"lrgb"``.
     #[getter]
