@@ -296,11 +296,16 @@ fn write_texture(w: Written, o: &OutArgs, dir: Option<&Path>) -> Result<Written>
     match (&w, dir) {
         (Written::Layout(t), Some(d)) => {
             std::fs::create_dir_all(d).with_context(|| format!("creating {}", d.display()))?;
-            for (name, bytes) in relight_layout(t, o.jpeg_quality.unwrap_or(95))
-                .with_context(|| format!("writing {}", d.display()))?
-            {
-                write_output(&d.join(name), &bytes)?;
+            let files = relight_layout(t, o.jpeg_quality.unwrap_or(95))
+                .with_context(|| format!("writing {}", d.display()))?;
+            // info.json and its planes as one set: all or none.
+            let paths: Vec<PathBuf> = files.iter().map(|(name, _)| d.join(name)).collect();
+            let planned: Vec<(&str, &Path)> = paths.iter().map(|p| ("--out-dir", p.as_path())).collect();
+            let mut outputs = Outputs::plan(&planned, &[])?;
+            for (p, (_, bytes)) in paths.iter().zip(&files) {
+                outputs.bytes(p, bytes)?;
             }
+            outputs.commit()?;
             let back = RelightableTexture::open(d)
                 .with_context(|| format!("reading back {}", d.display()))?;
             Ok(Written::Layout(back))
