@@ -336,7 +336,14 @@ fn to_array(path: &std::path::Path, flat: Vec<f32>, cols: usize) -> FloatArray {
 fn run_gltf(args: &FramesArgs, path: &std::path::Path, out: &std::path::Path, mut outputs: Outputs) -> Result<()> {
     use crate::gltf_tangents::{self, Tangent};
     let opts = args.frame.batch_options()?;
-    let gltf_in = mesh_frames::is_gltf_path(path).is_some() || std::fs::read(path).is_ok_and(|b| b.starts_with(b"glTF"));
+    // The format by the name or the first four bytes (not the whole file:
+    // the reader reads it next).
+    let gltf_in = mesh_frames::is_gltf_path(path).is_some() || {
+        use std::io::Read;
+        let mut head = Vec::with_capacity(4);
+        std::fs::File::open(path).and_then(|f| f.take(4).read_to_end(&mut head)).is_ok()
+            && texspace_mesh::detect_format(&head, path) == Some(texspace_mesh::Format::Gltf)
+    };
     if gltf_in && !args.world {
         // The document written back whole, tangents added.
         if args.flip_v {
