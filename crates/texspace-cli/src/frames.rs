@@ -371,13 +371,7 @@ fn run_gltf(args: &FramesArgs, path: &std::path::Path, out: &std::path::Path, mu
             bail!("--status, --remap, --indices-out and --signs describe texspace's per-vertex frames: add --tangent texspace");
         }
         let (m, fallback) = gltf_tangents::mikktspace_mesh(&loaded.mesh);
-        let extra = texspace_mesh::ExtraAttributes::default();
-        let sp = mesh_frames::spinner(format!("writing {}", out.display()));
-        let r = texspace_mesh::gltf_bytes_with_material(out, &m, &extra, material.as_ref())
-            .map_err(|e| anyhow::anyhow!("{}: {e}", out.display()))
-            .and_then(|b| outputs.bytes(out, &b));
-        sp.finish_and_clear();
-        r?;
+        mesh_frames::write_gltf(out, &m, &texspace_mesh::ExtraAttributes::default(), material.as_ref(), &mut outputs)?;
         outputs.commit()?;
         eprintln!(
             "{}: MikkTSpace TANGENT for {} triangles, {} input vertices -> {} output vertices{}",
@@ -403,7 +397,7 @@ fn run_gltf(args: &FramesArgs, path: &std::path::Path, out: &std::path::Path, mu
     if let Some(p) = &args.signs {
         outputs.npy(p, &[g.frames.len() as u64], &g.frames.sign)?;
     }
-    mesh_frames::write_gltf(out, &g, material.as_ref(), &mut outputs)?;
+    mesh_frames::write_gltf(out, &g.mesh, &g.extra, material.as_ref(), &mut outputs)?;
     outputs.commit()?;
     eprintln!("{}", describe(&g.summary, "f32"));
     if !loaded.v_down() {

@@ -144,9 +144,15 @@ pub fn gltf_output(mesh: &Mesh, opts: &BatchOptions) -> Result<GltfOutput> {
 /// Stage `.glb` or `.gltf` (embedded buffer) by the extension in
 /// `outputs` (written when the caller commits), with an OBJ's material
 /// when given.
-pub fn write_gltf(path: &Path, g: &GltfOutput, material: Option<&texspace_mesh::ObjMaterial>, outputs: &mut crate::output::Outputs) -> Result<()> {
+pub fn write_gltf(
+    path: &Path,
+    mesh: &Mesh,
+    extra: &ExtraAttributes,
+    material: Option<&texspace_mesh::ObjMaterial>,
+    outputs: &mut crate::output::Outputs,
+) -> Result<()> {
     let pb = spinner(format!("writing {}", path.display()));
-    let r = texspace_mesh::gltf_bytes_with_material(path, &g.mesh, &g.extra, material)
+    let r = texspace_mesh::gltf_bytes_with_material(path, mesh, extra, material)
         .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
         .and_then(|b| outputs.bytes(path, &b));
     pb.finish_and_clear();
