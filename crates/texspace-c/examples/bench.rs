@@ -5,7 +5,9 @@
 //! `texspace_frames_f32` / `texspace_lights_f32` on the same arrays, and
 //! `texspace_frames_f32` once more from an interleaved 32-byte vertex buffer.
 //! Prints medians and the median of the per-repetition ratios C/Rust, for
-//! all cores and for one thread. Run by `bench/run.sh`.
+//! all cores and for one thread, with the default checks (every input
+//! scanned before anything is written) and with `TEXSPACE_FLAG_SINGLE_PASS`.
+//! Run by `bench/run.sh`.
 //!
 //! `cargo run --release -p texspace-c --example bench -- LIBTEXSPACE.so [ROWS] [REPS]`
 
@@ -22,9 +24,10 @@ extern "C" {
     fn dlerror() -> *const c_char;
 }
 
-/// The header's `texspace_options` (size, rule, fixed_scale, depth, mode, threads).
+/// The header's `texspace_options` (size, rule, fixed_scale, depth, mode, threads, flags).
 #[repr(C)]
-struct Options(u32, u32, f32, f32, u32, u32);
+#[derive(Clone, Copy)]
+struct Options(u32, u32, f32, f32, u32, u32, u32);
 
 type FramesF32 = unsafe extern "C" fn(
     *mut f32, *mut u8, *const u32, usize, *const f32, usize, *const f32, usize, usize, *const Options,
@@ -95,7 +98,7 @@ fn compare(name: &str, reps: usize, rust: &mut dyn FnMut(), c: &mut dyn FnMut())
         ratio.push(x / r);
     }
     println!(
-        "{name:34} Rust {:8.3} ms   C {:8.3} ms   C/Rust {:.3}",
+        "{name:52} Rust {:8.3} ms   C {:8.3} ms   C/Rust {:.3}",
         median(tr),
         median(tc),
         median(ratio)
@@ -134,31 +137,34 @@ fn main() {
     }
     for threads in [0u32, 1] {
         let opts = BatchOptions { threads: (threads != 0).then_some(threads as usize), ..Default::default() };
-        let o = Options(24, 0, 1.0, 1.0, 0, threads);
-        let label = if threads == 0 { "all cores" } else { "one thread" };
-        let (pp, cp, ip) = (p.as_ptr().cast::<f32>(), c.as_ptr().cast::<f32>(), ix.as_ptr().cast::<u32>());
-        let (mp, dp, sp) = (m.as_mut_ptr().cast::<f32>(), d.as_mut_ptr().cast::<f32>(), st_c.as_mut_ptr());
-        compare(
-            &format!("frames, {label}"),
-            reps,
-            &mut || { let _ = batch::frames(&mesh, &opts, &mut m, &mut st).unwrap(); },
-            &mut || assert_eq!(unsafe { c_frames(mp, sp, ip, t, pp, 0, cp, 0, v, &o) }, 0),
-        );
-        compare(
-            &format!("4 lights, {label}"),
-            reps,
-            &mut || { let _ = batch::lights(&mesh, &opts, Lights::Directional(&LIGHTS), &mut d, &mut st).unwrap(); },
-            &mut || {
-                let l = LIGHTS.as_ptr().cast::<f32>();
-                assert_eq!(unsafe { c_lights(dp, sp, l, 4, 0, ip, t, pp, 0, cp, 0, v, &o) }, 0)
-            },
-        );
-        let vp = vb.as_ptr();
-        compare(
-            &format!("frames, interleaved buffer, {label}"),
-            reps,
-            &mut || { let _ = batch::frames(&mesh, &opts, &mut m, &mut st).unwrap(); },
-            &mut || assert_eq!(unsafe { c_frames(mp, sp, ip, t, vp, 32, vp.wrapping_add(6), 32, v, &o) }, 0),
-        );
+        let variants = [(Options(28, 0, 1.0, 1.0, 0, threads, 0), ""), (Options(28, 0, 1.0, 1.0, 0, threads, 1), ", single pass")];
+        for (o, checks) in variants {
+            let label = if threads == 0 { "all cores" } else { "one thread" };
+            let label = format!("{label}{checks}");
+            let (pp, cp, ip) = (p.as_ptr().cast::<f32>(), c.as_ptr().cast::<f32>(), ix.as_ptr().cast::<u32>());
+            let (mp, dp, sp) = (m.as_mut_ptr().cast::<f32>(), d.as_mut_ptr().cast::<f32>(), st_c.as_mut_ptr());
+            compare(
+                &format!("frames, {label}"),
+                reps,
+                &mut || { let _ = batch::frames(&mesh, &opts, &mut m, &mut st).unwrap(); },
+                &mut || assert_eq!(unsafe { c_frames(mp, sp, ip, t, pp, 0, cp, 0, v, &o) }, 0),
+            );
+            compare(
+                &format!("4 lights, {label}"),
+                reps,
+                &mut || { let _ = batch::lights(&mesh, &opts, Lights::Directional(&LIGHTS), &mut d, &mut st).unwrap(); },
+                &mut || {
+                    let l = LIGHTS.as_ptr().cast::<f32>();
+                    assert_eq!(unsafe { c_lights(dp, sp, l, 4, 0, ip, t, pp, 0, cp, 0, v, &o) }, 0)
+                },
+            );
+            let vp = vb.as_ptr();
+            compare(
+                &format!("frames, interleaved buffer, {label}"),
+                reps,
+                &mut || { let _ = batch::frames(&mesh, &opts, &mut m, &mut st).unwrap(); },
+                &mut || assert_eq!(unsafe { c_frames(mp, sp, ip, t, vp, 32, vp.wrapping_add(6), 32, v, &o) }, 0),
+            );
+        }
     }
 }

@@ -16,7 +16,8 @@
  * Every function checks all of its arguments before it writes anything: on
  * error it returns a negative TEXSPACE_ERROR_* code, leaves every output
  * untouched, and texspace_last_error() says what is wrong (the argument, and
- * the triangle or vertex). Results are those of the Rust library bit for bit
+ * the triangle or vertex). A caller that would rather not pay for the scans
+ * this needs sets TEXSPACE_FLAG_SINGLE_PASS in options->flags (see there). Results are those of the Rust library bit for bit
  * (its SIMD paths included) and do not depend on the thread count.
  * Inputs and outputs must not overlap.
  */
@@ -42,7 +43,8 @@
 #define TEXSPACE_ERROR_NON_FINITE (-3)
 /* A field of texspace_options is outside its domain (the message names it). */
 #define TEXSPACE_ERROR_BAD_OPTION (-4)
-/* options->size is not sizeof(texspace_options) of this library's version. */
+/* options->size is neither sizeof(texspace_options) of this library's version nor 24, the
+ * size of the first layout (without flags), which is still accepted. */
 #define TEXSPACE_ERROR_OPTIONS_SIZE (-5)
 /* Counts, strides or lights that do not fit together: a soup whose vertex count is not
  * 3 * triangle_count, a stride smaller than one element, a zero light direction, a size
@@ -69,6 +71,17 @@
 
 /* The largest options->threads. */
 #define TEXSPACE_MAX_THREADS 1024
+
+/* options->flags bits.
+ * TEXSPACE_FLAG_SINGLE_PASS: check the input during the computation instead of scanning it
+ * first, for the speed of the Rust call (the scans cost 10-40 % of a per-triangle call on
+ * large meshes). Results on valid input are the same bit for bit. What changes: an index out
+ * of range is still an error (TEXSPACE_ERROR_INDEX_OUT_OF_RANGE, naming the triangle), but the
+ * outputs may then be partly written; a non-finite vertex coordinate is not an error but the
+ * status TEXSPACE_STATUS_NON_FINITE of the triangles that use the vertex (the identity frame),
+ * as in the Rust library. The per-vertex functions compute before they write, so with this
+ * flag they still write nothing on error. */
+#define TEXSPACE_FLAG_SINGLE_PASS 1u
 
 #ifdef __cplusplus
 extern "C" {
@@ -114,11 +127,12 @@ typedef struct texspace_options
 	float depth;         /* multiplier on b/a (bump depth): positive and finite; default 1 */
 	texspace_mode mode;  /* M or B; default TEXSPACE_MODE_DIRECTION */
 	uint32_t threads;    /* 0: all cores (a shared pool); n <= TEXSPACE_MAX_THREADS: a pool of n for the call */
+	uint32_t flags;      /* TEXSPACE_FLAG_* bits; default 0 (every input scanned before anything is written) */
 } texspace_options;
 
 /**
  * Fills options with the defaults: the current size, TEXSPACE_RULE_ESTIMATE, fixed_scale 1,
- * depth 1, TEXSPACE_MODE_DIRECTION, threads 0.
+ * depth 1, TEXSPACE_MODE_DIRECTION, threads 0, flags 0.
  *
  * options: the struct to fill; NULL does nothing.
  */
@@ -136,7 +150,7 @@ void texspace_options_default(texspace_options* options);
  * position_stride: bytes between consecutive positions, >= 12; 0: tightly packed (12); any alignment
  * uvs: st of each vertex, uv_stride bytes apart (may point into the same buffer as positions)
  * uv_stride: bytes between consecutive uvs, >= 8; 0: tightly packed (8); any alignment
- * vertex_count: number of vertices; every coordinate of each must be finite
+ * vertex_count: number of vertices; every coordinate of each must be finite (TEXSPACE_FLAG_SINGLE_PASS: see there)
  * options: rule, depth, mode, threads; NULL: the defaults
  */
 int texspace_frames_f32(float* frames, uint8_t* status, const uint32_t* indices, size_t triangle_count,

@@ -21,6 +21,33 @@ pub struct texspace_options {
     pub depth: f32,
     pub mode: u32,
     pub threads: u32,
+    pub flags: u32,
+}
+
+/// The size of the first layout of `texspace_options` (no `flags`), which
+/// callers compiled against that header still pass: read as `flags` 0.
+pub const SIZE_WITHOUT_FLAGS: u32 = 24;
+/// `TEXSPACE_FLAG_SINGLE_PASS`: check the input during the computation
+/// instead of scanning it before (see `texspace.h`).
+pub const FLAG_SINGLE_PASS: u32 = 1;
+/// Every flag this library knows.
+pub const FLAGS_KNOWN: u32 = FLAG_SINGLE_PASS;
+
+/// The checked options of one call: the core's, and how the input is checked.
+#[derive(Clone, Copy, Debug)]
+pub struct Call {
+    pub batch: BatchOptions,
+    /// `TEXSPACE_FLAG_SINGLE_PASS`: no scans before the call; an index out
+    /// of range is still an error (found by the core's checked gathers), a
+    /// non-finite coordinate is the status of its triangles.
+    pub single_pass: bool,
+}
+
+impl Call {
+    /// Whether the inputs are scanned before anything is written.
+    pub fn scans(&self) -> bool {
+        !self.single_pass
+    }
 }
 
 /// `texspace_rule` values, in the header's order.
@@ -47,6 +74,7 @@ impl Default for texspace_options {
             depth: 1.0,
             mode: MODE_DIRECTION,
             threads: 0,
+            flags: 0,
         }
     }
 }
@@ -59,25 +87,45 @@ fn bad_option(message: String) -> Error {
 ///
 /// # Safety
 /// `options` is NULL or points to at least `options->size` readable bytes.
-pub unsafe fn options(options: *const texspace_options) -> Result<BatchOptions, Error> {
+pub unsafe fn options(options: *const texspace_options) -> Result<Call, Error> {
     let o = if options.is_null() {
         texspace_options::default()
     } else {
-        // The size first: only a struct of a known size is read whole.
+        // The size first: only as many bytes as the caller's layout has are
+        // read (the first layout ends before `flags`).
         let size = core::ptr::read_unaligned(options.cast::<u32>());
-        if size as usize != size_of::<texspace_options>() {
+        if size as usize == size_of::<texspace_options>() {
+            core::ptr::read_unaligned(options)
+        } else if size == SIZE_WITHOUT_FLAGS {
+            let f = core::ptr::read_unaligned(options.cast::<[u32; 6]>());
+            texspace_options {
+                size,
+                rule: f[1],
+                fixed_scale: f32::from_bits(f[2]),
+                depth: f32::from_bits(f[3]),
+                mode: f[4],
+                threads: f[5],
+                flags: 0,
+            }
+        } else {
             return Err(Error::new(
                 TEXSPACE_ERROR_OPTIONS_SIZE,
                 format!(
-                    "options->size is {size}, but this library ({}) knows only {} = sizeof(texspace_options): \
-                     fill the struct with texspace_options_default",
+                    "options->size is {size}, but this library ({}) knows only {} = sizeof(texspace_options) \
+                     (and {SIZE_WITHOUT_FLAGS}, the layout before `flags`): fill the struct with texspace_options_default",
                     env!("CARGO_PKG_VERSION"),
                     size_of::<texspace_options>()
                 ),
             ));
         }
-        core::ptr::read_unaligned(options)
     };
+    if o.flags & !FLAGS_KNOWN != 0 {
+        return Err(bad_option(format!(
+            "options->flags is {:#x}: the bits {:#x} are not TEXSPACE_FLAG_* values this library knows",
+            o.flags,
+            o.flags & !FLAGS_KNOWN
+        )));
+    }
     let rule = match o.rule {
         RULE_ESTIMATE => NormalScale::Estimate,
         RULE_ISOTROPIC => NormalScale::Isotropic,
@@ -122,7 +170,7 @@ pub unsafe fn options(options: *const texspace_options) -> Result<BatchOptions, 
             o.threads
         )));
     }
-    Ok(BatchOptions {
+    let batch = BatchOptions {
         frame: FrameOptions {
             rule,
             depth: o.depth as f64,
@@ -130,7 +178,8 @@ pub unsafe fn options(options: *const texspace_options) -> Result<BatchOptions, 
         },
         threads: (o.threads != 0).then_some(o.threads as usize),
         stores: Stores::Auto,
-    })
+    };
+    Ok(Call { batch, single_pass: o.flags & FLAG_SINGLE_PASS != 0 })
 }
 
 /// Rows of `N` coordinates: the caller's memory when it is already packed
@@ -153,6 +202,7 @@ pub unsafe fn rows<'a, S: Coord, const N: usize>(
     stride_name: &str,
     unit: &str,
     parallel: bool,
+    check: bool,
 ) -> Result<Rows<'a, S, N>, Error> {
     let elem = N * size_of::<S>();
     let stride = if stride == 0 { elem } else { stride };
@@ -185,7 +235,7 @@ pub unsafe fn rows<'a, S: Coord, const N: usize>(
         // SAFETY: packed, aligned and valid for `count · elem` bytes (the
         // caller's contract); `[S; N]` has the layout of N consecutive S.
         let rows = core::slice::from_raw_parts(ptr.cast::<[S; N]>(), count);
-        (Cow::Borrowed(rows), first_non_finite(rows, parallel))
+        (Cow::Borrowed(rows), if check { first_non_finite(rows, parallel) } else { None })
     } else {
         let mut v: Vec<[S; N]> = Vec::new();
         v.try_reserve_exact(count).map_err(|_| {
@@ -196,7 +246,7 @@ pub unsafe fn rows<'a, S: Coord, const N: usize>(
         })?;
         // SAFETY: row i starts at byte i·stride < extent, at any alignment
         // inside an interleaved buffer (hence read_unaligned).
-        let bad = gather(ptr.cast::<u8>(), stride, &mut v.spare_capacity_mut()[..count], parallel);
+        let bad = gather(ptr.cast::<u8>(), stride, &mut v.spare_capacity_mut()[..count], parallel).filter(|_| check);
         // SAFETY: `gather` wrote every one of the `count` rows.
         v.set_len(count);
         (Cow::Owned(v), bad)
@@ -256,6 +306,7 @@ pub unsafe fn triangles<'a>(
     triangle_count: usize,
     vertex_count: usize,
     parallel: bool,
+    check: bool,
 ) -> Result<Option<Cow<'a, [[u32; 3]]>>, Error> {
     if indices.is_null() {
         if triangle_count.checked_mul(3) != Some(vertex_count) {
@@ -289,7 +340,7 @@ pub unsafe fn triangles<'a>(
         v.extend((0..triangle_count).map(|t| core::ptr::read_unaligned(base.add(t))));
         Cow::Owned(v)
     };
-    if let Some((t, corner)) = first_out_of_range(&ix, vertex_count, parallel) {
+    if let Some((t, corner)) = first_out_of_range(&ix, vertex_count, parallel).filter(|_| check) {
         return Err(Error::new(
             TEXSPACE_ERROR_INDEX_OUT_OF_RANGE,
             format!(
@@ -313,7 +364,7 @@ pub unsafe fn lights<'a, S: Coord>(
     if count > 0 && lights.is_null() {
         return Err(Error::new(TEXSPACE_ERROR_NULL, format!("lights is NULL but light_count is {count}")));
     }
-    let list = rows::<S, 3>(lights, 0, count, "lights", "the light stride", "light", false)?;
+    let list = rows::<S, 3>(lights, 0, count, "lights", "the light stride", "light", false, true)?;
     if !point {
         if let Some(i) = list.iter().position(|l| l.iter().all(|x| x.to_f64() == 0.0)) {
             return Err(Error::new(

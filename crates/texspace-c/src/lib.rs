@@ -25,7 +25,7 @@ use error::*;
 pub use input::texspace_options;
 use input::Output;
 use scan::Coord;
-use texspace_core::{batch, vertex, BatchError, BatchOptions, Lights, MeshView, Mode, Status, Summary, VertexStatus};
+use texspace_core::{batch, vertex, BatchError, Lights, MeshView, Mode, Status, Summary, VertexStatus};
 
 fn core_error(e: BatchError) -> Error {
     let code = match e {
@@ -59,12 +59,14 @@ struct Mesh<'a, S: Coord> {
 impl<S: Coord> Mesh<'_, S> {
     /// # Safety
     /// The pointers as the header's contract for the mesh arguments says.
-    unsafe fn new(m: &MeshArgs<S>, threads: Option<usize>) -> Result<Self, Error> {
-        let parallel = scan::parallel_scans(threads);
-        let indices = input::triangles(m.indices, m.triangle_count, m.vertex_count, parallel)?;
-        let positions =
-            input::rows(m.positions, m.position_stride, m.vertex_count, "positions", "position_stride", "vertex", parallel)?;
-        let uvs = input::rows(m.uvs, m.uv_stride, m.vertex_count, "uvs", "uv_stride", "vertex", parallel)?;
+    unsafe fn new(m: &MeshArgs<S>, call: &input::Call) -> Result<Self, Error> {
+        let parallel = scan::parallel_scans(call.batch.threads);
+        let check = call.scans();
+        let indices = input::triangles(m.indices, m.triangle_count, m.vertex_count, parallel, check)?;
+        let positions = input::rows(
+            m.positions, m.position_stride, m.vertex_count, "positions", "position_stride", "vertex", parallel, check,
+        )?;
+        let uvs = input::rows(m.uvs, m.uv_stride, m.vertex_count, "uvs", "uv_stride", "vertex", parallel, check)?;
         Ok(Mesh { positions, uvs, indices })
     }
     fn view(&self) -> MeshView<'_, S> {
@@ -80,12 +82,12 @@ unsafe fn batch_call<S: Coord, T: Copy + Default>(
     what: &str,
     status: *mut u8,
     m: &MeshArgs<S>,
-    opts: &BatchOptions,
+    call: &input::Call,
     compute: impl FnOnce(&MeshView<S>, &mut [T], &mut [Status]) -> Result<Summary, BatchError>,
 ) -> Result<(), Error> {
     let mut o = Output::<T>::new(out.cast(), len, what, false)?;
     let mut st = Output::<Status>::new(status.cast(), m.triangle_count, "status", true)?;
-    let mesh = Mesh::new(m, opts.threads)?;
+    let mesh = Mesh::new(m, call)?;
     compute(&mesh.view(), o.slice(), st.slice()).map_err(core_error)?;
     o.finish();
     st.finish();
@@ -93,8 +95,9 @@ unsafe fn batch_call<S: Coord, T: Copy + Default>(
 }
 
 unsafe fn frames<S: Coord>(out: *mut S, status: *mut u8, m: MeshArgs<S>, options: *const texspace_options) -> Result<(), Error> {
-    let opts = input::options(options)?;
-    batch_call::<S, [[S; 3]; 3]>(out, m.triangle_count, "frames", status, &m, &opts, |mesh, o, st| {
+    let call = input::options(options)?;
+    let opts = call.batch;
+    batch_call::<S, [[S; 3]; 3]>(out, m.triangle_count, "frames", status, &m, &call, |mesh, o, st| {
         batch::frames(mesh, &opts, o, st)
     })
 }
@@ -108,7 +111,8 @@ unsafe fn lights<S: Coord>(
     m: MeshArgs<S>,
     options: *const texspace_options,
 ) -> Result<(), Error> {
-    let opts = input::options(options)?;
+    let call = input::options(options)?;
+    let opts = call.batch;
     let point = point_lights != 0;
     let t = m.triangle_count;
     let n = t.checked_mul(light_count).ok_or_else(|| {
@@ -116,7 +120,7 @@ unsafe fn lights<S: Coord>(
     })?;
     let list = input::lights(lights, light_count, point)?;
     let l = if point { Lights::Point(&list) } else { Lights::Directional(&list) };
-    batch_call::<S, [S; 3]>(out, n, "directions", status, &m, &opts, |mesh, o, st| batch::lights(mesh, &opts, l, o, st))
+    batch_call::<S, [S; 3]>(out, n, "directions", status, &m, &call, |mesh, o, st| batch::lights(mesh, &opts, l, o, st))
 }
 
 unsafe fn affine<S: Coord>(
@@ -126,8 +130,9 @@ unsafe fn affine<S: Coord>(
     m: MeshArgs<S>,
     options: *const texspace_options,
 ) -> Result<(), Error> {
-    let opts = input::options(options)?;
-    batch_call::<S, [[S; 4]; 4]>(out, m.triangle_count, "matrices", status, &m, &opts, |mesh, o, st| {
+    let call = input::options(options)?;
+    let opts = call.batch;
+    batch_call::<S, [[S; 4]; 4]>(out, m.triangle_count, "matrices", status, &m, &call, |mesh, o, st| {
         batch::point_matrices(mesh, &opts, inverse_transpose != 0, o, st)
     })
 }
@@ -141,7 +146,8 @@ unsafe fn vertex_frames<S: Coord>(
     m: MeshArgs<S>,
     options: *const texspace_options,
 ) -> Result<(), Error> {
-    let opts = input::options(options)?;
+    let call = input::options(options)?;
+    let opts = call.batch;
     if opts.frame.mode != Mode::Direction {
         return Err(Error::new(
             TEXSPACE_ERROR_BAD_OPTION,
@@ -163,7 +169,7 @@ unsafe fn vertex_frames<S: Coord>(
     let mut st = Output::<VertexStatus>::new(vertex_status.cast(), cap, "vertex_status", true)?;
     let mut rm = Output::<u32>::new(remap, cap, "remap", true)?;
     let mut ix = Output::<[u32; 3]>::new(vertex_indices.cast(), t, "vertex_indices", true)?;
-    let mesh = Mesh::new(&m, opts.threads)?;
+    let mesh = Mesh::new(&m, &call)?;
     let (v, _) = vertex::vertex_frames(&mesh.view(), None, &opts).map_err(core_error)?;
     let n = v.len();
     if n > cap || v.indices.len() != t {

@@ -22,7 +22,7 @@ fn c_values() -> Option<Vec<(String, String)>> {
     let mut prog = String::from(
         "#include <stdio.h>\n#include <stddef.h>\n#include \"texspace.h\"\n#define P(x) printf(\"%s\\t%lld\\n\", #x, (long long)(x))\nint main(void) {\n",
     );
-    for f in ["size", "rule", "fixed_scale", "depth", "mode", "threads"] {
+    for f in ["size", "rule", "fixed_scale", "depth", "mode", "threads", "flags"] {
         prog += &format!("P(offsetof(texspace_options, {f})); P(sizeof(((texspace_options*)0)->{f}));\n");
     }
     prog += "P(sizeof(texspace_options)); P(_Alignof(texspace_options)); P(sizeof(texspace_rule)); P(sizeof(texspace_mode));\n";
@@ -80,6 +80,7 @@ fn constants() -> Vec<(&'static str, i64)> {
         ("TEXSPACE_STATUS_NON_FINITE", Status::NON_FINITE.0 as i64),
         ("TEXSPACE_STATUS_OUT_OF_RANGE", Status::OUT_OF_RANGE.0 as i64),
         ("TEXSPACE_MAX_THREADS", MAX_THREADS as i64),
+        ("TEXSPACE_FLAG_SINGLE_PASS", FLAG_SINGLE_PASS as i64),
         ("TEXSPACE_VERTEX_BORROWED", texspace_core::VertexStatus::BORROWED.0 as i64),
         ("TEXSPACE_VERTEX_FALLBACK", texspace_core::VertexStatus::FALLBACK.0 as i64),
         ("TEXSPACE_VERTEX_SPLIT", texspace_core::VertexStatus::SPLIT.0 as i64),
@@ -117,6 +118,7 @@ fn options_layout_and_constants_match_the_c_compiler() {
         ("depth", offset_of!(O, depth), 4),
         ("mode", offset_of!(O, mode), 4),
         ("threads", offset_of!(O, threads), 4),
+        ("flags", offset_of!(O, flags), 4),
     ];
     for (f, off, size) in fields {
         assert_eq!(get(&format!("offsetof(texspace_options, {f})")), off.to_string(), "offset of {f}");
@@ -198,7 +200,7 @@ fn worked_example_through_the_abi_is_the_cores_texture_frame() {
         unsafe { texspace_options_default(&mut o) };
         o.rule = rule;
         o.fixed_scale = 0.75;
-        let opts = unsafe { input::options(&o) }.unwrap();
+        let opts = unsafe { input::options(&o) }.unwrap().batch;
         let want = texspace_core::texture_frame(&p, &c, &opts.frame);
         let mut m = [0.0f64; 9];
         let mut st = [9u8];
@@ -253,7 +255,7 @@ fn vertex_frames_through_the_abi_are_the_cores_from_an_interleaved_buffer() {
     let buf: Vec<f32> = (0..v).flat_map(|i| [p[i][0], p[i][1], p[i][2], c[i][0], c[i][1]]).collect();
     for rule in [RULE_ESTIMATE, RULE_GEOMETRIC] {
         let o = texspace_options { rule, ..Default::default() };
-        let opts = unsafe { input::options(&o) }.unwrap();
+        let opts = unsafe { input::options(&o) }.unwrap().batch;
         let mesh = MeshView { positions: &p, uvs: &c, indices: Some(&ix) };
         let (want, _) = vertex::vertex_frames(&mesh, None, &BatchOptions { ..opts }).unwrap();
         assert!(want.status.iter().any(|s| s.contains(texspace_core::VertexStatus::SPLIT)));
@@ -290,5 +292,98 @@ fn vertex_frames_through_the_abi_are_the_cores_from_an_interleaved_buffer() {
             core::ptr::null_mut(), ix.as_ptr().cast(), ix.len(), buf.as_ptr(), 20, buf.as_ptr().add(3), 20, v, &o)
     };
     assert_eq!(r, TEXSPACE_ERROR_NULL);
+    assert!(m.iter().all(|&x| x == 7.0));
+}
+
+/// A random indexed mesh of `t` triangles over `v` vertices (f32), with
+/// some repeated corners (degenerate triangles).
+fn random_mesh(t: usize, v: usize, seed: u64) -> (Vec<[f32; 3]>, Vec<[f32; 2]>, Vec<[u32; 3]>) {
+    let mut x = seed;
+    let mut next = move || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let p: Vec<[f32; 3]> = (0..v).map(|_| [next() as f32, next() as f32, next() as f32]).collect();
+    let c: Vec<[f32; 2]> = (0..v).map(|_| [next() as f32, next() as f32]).collect();
+    let ix = (0..t)
+        .map(|k| {
+            let a = (next() * v as f64) as u32;
+            if k % 97 == 0 { [a, a, (a + 1) % v as u32] } else { [a, (next() * v as f64) as u32, (next() * v as f64) as u32] }
+        })
+        .collect();
+    (p, c, ix)
+}
+
+#[test]
+fn single_pass_gives_the_same_results_and_keeps_its_documented_contract() {
+    let (t, v) = (20_011, 7_001); // several of the core's chunks, a ragged tail
+    let (p, c, mut ix) = random_mesh(t, v, 0x9e37_79b9_7f4a_7c15);
+    let buf: Vec<f32> = (0..v).flat_map(|i| [p[i][0], p[i][1], p[i][2], c[i][0], c[i][1], 0.0]).collect();
+    let frames = |o: &texspace_options, ix: &[[u32; 3]], p: &[[f32; 3]], interleaved: bool| {
+        let (mut m, mut st) = (vec![7f32; 9 * t], vec![9u8; t]);
+        let r = unsafe {
+            if interleaved {
+                texspace_frames_f32(m.as_mut_ptr(), st.as_mut_ptr(), ix.as_ptr().cast(), t, buf.as_ptr(), 24, buf.as_ptr().add(3), 24, v, o)
+            } else {
+                texspace_frames_f32(m.as_mut_ptr(), st.as_mut_ptr(), ix.as_ptr().cast(), t, p.as_ptr().cast(), 0, c.as_ptr().cast(), 0, v, o)
+            }
+        };
+        (r, m, st)
+    };
+    let checked = texspace_options::default();
+    let single = texspace_options { flags: FLAG_SINGLE_PASS, ..Default::default() };
+    for threads in [1, 0] {
+        for interleaved in [false, true] {
+            let (a, b) = (texspace_options { threads, ..checked }, texspace_options { threads, ..single });
+            let (ra, ma, sa) = frames(&a, &ix, &p, interleaved);
+            let (rb, mb, sb) = frames(&b, &ix, &p, interleaved);
+            assert_eq!((ra, rb), (0, 0), "{}", last_error());
+            assert!(ma.iter().zip(&mb).all(|(x, y)| x.to_bits() == y.to_bits()), "threads {threads} interleaved {interleaved}");
+            assert_eq!(sa, sb);
+            assert!(sa.iter().any(|&s| s != 0), "the mesh has degenerate triangles");
+        }
+    }
+    // The first layout (24 bytes, no flags) is still read, as flags 0.
+    let v1: [u32; 6] = [SIZE_WITHOUT_FLAGS, RULE_GEOMETRIC, 1f32.to_bits(), 2f32.to_bits(), MODE_DIRECTION, 1];
+    let (r1, m1, _) = frames(unsafe { &*v1.as_ptr().cast::<texspace_options>() }, &ix, &p, false);
+    let (r2, m2, _) = frames(&texspace_options { rule: RULE_GEOMETRIC, depth: 2.0, threads: 1, ..checked }, &ix, &p, false);
+    assert_eq!((r1, m1), (r2, m2));
+    // Unknown flag bits are refused, naming the field.
+    let (r, m, _) = frames(&texspace_options { flags: 6, ..checked }, &ix, &p, false);
+    assert_eq!(r, TEXSPACE_ERROR_BAD_OPTION);
+    assert!(last_error().contains("options->flags is 0x6"), "{}", last_error());
+    assert!(m.iter().all(|&x| x == 7.0));
+    // A non-finite vertex: an error by default (nothing written), the
+    // status of its triangles with the flag (finite frames everywhere).
+    let mut bad = p.clone();
+    let nv = ix[5_000][1] as usize;
+    bad[nv][2] = f32::INFINITY;
+    let (r, m, st) = frames(&checked, &ix, &bad, false);
+    assert_eq!(r, TEXSPACE_ERROR_NON_FINITE);
+    assert!(m.iter().all(|&x| x == 7.0) && st.iter().all(|&s| s == 9));
+    let (r, m, st) = frames(&single, &ix, &bad, false);
+    assert_eq!(r, 0, "{}", last_error());
+    assert!(m.iter().all(|x| x.is_finite()));
+    for (k, tri) in ix.iter().enumerate() {
+        let uses = tri.contains(&(nv as u32));
+        assert_eq!(st[k] == Status::NON_FINITE.0, uses, "triangle {k}");
+    }
+    // An index out of range: an error naming the triangle either way.
+    ix[12_345][2] = v as u32 + 3;
+    for o in [checked, single] {
+        let (r, _, _) = frames(&o, &ix, &p, false);
+        assert_eq!(r, TEXSPACE_ERROR_INDEX_OUT_OF_RANGE);
+        assert!(last_error().contains("triangle 12345"), "{}", last_error());
+    }
+    // Per-vertex frames compute before they write: nothing written on that
+    // error even with the flag.
+    let (mut m, mut n) = (vec![7f32; 27 * t], 5usize);
+    let r = unsafe {
+        texspace_vertex_frames_f32(m.as_mut_ptr(), core::ptr::null_mut(), core::ptr::null_mut(), core::ptr::null_mut(), &mut n,
+            ix.as_ptr().cast(), t, p.as_ptr().cast(), 0, c.as_ptr().cast(), 0, v, &single)
+    };
+    assert_eq!((r, n), (TEXSPACE_ERROR_INDEX_OUT_OF_RANGE, 5));
     assert!(m.iter().all(|&x| x == 7.0));
 }

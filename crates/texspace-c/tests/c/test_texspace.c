@@ -557,6 +557,37 @@ static void test_errors(void)
 	o.size = (uint32_t)sizeof(texspace_options) + 4;
 	EXPECT_ERROR(TEXSPACE_ERROR_OPTIONS_SIZE, "options->size", texspace_lights_f64(out_d, out_s, P9d + 3, 1, 0, NULL, 1, P9d, 0, C9d, 0, 3, &o));
 
+	/* the first layout (24 bytes, before flags) is still accepted, as flags 0 */
+	{
+		float a[9], b[9];
+		texspace_options v1;
+		texspace_options_default(&v1);
+		v1.rule = TEXSPACE_RULE_GEOMETRIC;
+		v1.flags = 0xffffffffu; /* not read: the caller's struct ends before it */
+		v1.size = 24;
+		texspace_options_default(&o);
+		o.rule = TEXSPACE_RULE_GEOMETRIC;
+		CHECK(texspace_frames_f32(a, NULL, NULL, 1, P9, 0, C9, 0, 3, &v1) == 0 && texspace_frames_f32(b, NULL, NULL, 1, P9, 0, C9, 0, 3, &o) == 0 &&
+		        memcmp(a, b, sizeof a) == 0,
+		    "a 24-byte options struct: %s", texspace_last_error());
+	}
+	/* flags: unknown bits refused; TEXSPACE_FLAG_SINGLE_PASS makes a non-finite vertex a status */
+	texspace_options_default(&o);
+	o.flags = 4;
+	EXPECT_ERROR(TEXSPACE_ERROR_BAD_OPTION, "options->flags is 0x4", texspace_frames_f32(out_f, out_s, NULL, 1, P9, 0, C9, 0, 3, &o));
+	o.flags = TEXSPACE_FLAG_SINGLE_PASS;
+	fill();
+	CHECK(texspace_frames_f32(out_f, out_s, NULL, 1, pn, 0, C9, 0, 3, &o) == TEXSPACE_OK && out_s[0] == TEXSPACE_STATUS_NON_FINITE &&
+	        out_f[0] == 1 && out_f[4] == 1 && out_f[8] == 1 && out_f[1] == 0,
+	    "single pass: a NaN vertex gives status %u and the identity", out_s[0]);
+	{
+		const uint32_t far[3] = {0, 1, 7};
+		/* still an error naming the triangle (the outputs may be partly written: not checked) */
+		int r = texspace_frames_f32(out_f, out_s, far, 1, P9, 0, C9, 0, 3, &o);
+		CHECK(r == TEXSPACE_ERROR_INDEX_OUT_OF_RANGE && strstr(texspace_last_error(), "triangle 0") != NULL,
+		    "single pass, index out of range: %d %s", r, texspace_last_error());
+	}
+
 	/* counts, strides and lights that do not fit together */
 	EXPECT_ERROR(TEXSPACE_ERROR_BAD_ARGUMENT, "3 * triangle_count", texspace_frames_f32(out_f, out_s, NULL, 1, P9, 0, C9, 0, 2, NULL));
 	EXPECT_ERROR(TEXSPACE_ERROR_BAD_ARGUMENT, "position_stride is 8", texspace_frames_f32(out_f, out_s, NULL, 1, P9, 8, C9, 0, 3, NULL));

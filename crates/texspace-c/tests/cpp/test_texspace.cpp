@@ -14,7 +14,7 @@
 #include <vector>
 
 static_assert(std::is_standard_layout<texspace_options>::value, "texspace_options is a C struct");
-static_assert(sizeof(texspace_options) == 6 * 4, "six 32-bit fields");
+static_assert(sizeof(texspace_options) == 7 * 4, "seven 32-bit fields");
 static_assert(offsetof(texspace_options, threads) == 20, "threads last");
 
 namespace
