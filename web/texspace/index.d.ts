@@ -14,16 +14,34 @@ export const STATUS: Readonly<{
   OUT_OF_RANGE: 8;
 }>;
 
+/** The two builds of the core. */
+export type Backend = 'simd128' | 'scalar';
+
+export const BACKENDS: readonly Backend[];
+
+export interface InitOptions {
+  /**
+   * Which build: "auto" (default) takes the SIMD128 build where the engine
+   * validates it, else the scalar one; "scalar" forces the scalar build;
+   * "simd128" fails where SIMD is not supported. In Node the environment
+   * variable TEXSPACE_BACKEND does the same. The first call decides.
+   */
+  backend?: 'auto' | Backend;
+}
+
 /**
  * Instantiate the WebAssembly core asynchronously (no top-level await in
  * the module). Every function is synchronous once it has resolved; one
  * called earlier compiles the module synchronously on first use (Node,
  * workers, browser main threads for modules under 8 MB).
  */
-export function init(): Promise<void>;
+export function init(opts?: InitOptions): Promise<void>;
 
-/** The promise `init()` returns (started on import; kept for older code). */
-export const ready: Promise<void>;
+/** The build in use, or null before the core is loaded. */
+export function backend(): Backend | null;
+
+/** `await ready` is `await init()` (a thenable: importing instantiates nothing; kept for older code). */
+export const ready: PromiseLike<void> & { catch(onRejected: (e: unknown) => unknown): Promise<unknown>; finally(f: () => void): Promise<void> };
 
 export interface FrameOptions {
   /** The normal-scale rule b/a: a name, or a fixed positive number. Default "estimate". */
@@ -101,14 +119,44 @@ export interface VertexFramesResult {
   indices: Uint32Array;
   /** V'. */
   vertices: number;
-  /** T·9 floats: the per-triangle frames. */
-  triangleFrames: Float32Array;
-  /** T triangle status codes. */
-  status: Uint8Array;
+  /** T. */
+  triangles: number;
+  /** T·9 floats: the per-triangle frames (with `triangles: true` only). */
+  triangleFrames?: Float32Array;
+  /** T triangle status codes (with `triangles: true` only). */
+  status?: Uint8Array;
 }
 
-export function vertexFrames(positions: Float32Array, uvs: Float32Array, indices?: IndexArray | null, opts?: FrameOptions): VertexFramesResult;
-export function vertexFrames(positions: Float32Array, uvs: Float32Array, opts: FrameOptions): VertexFramesResult;
+export interface VertexFramesOptions extends FrameOptions {
+  /** Also return the per-triangle frames and status (computed once, in the same call). Default false. */
+  triangles?: boolean;
+  mode?: 'direction' | 'M';
+}
+
+/**
+ * Per-vertex frames by the Rust core, re-indexed where vertices split.
+ * @throws RangeError for an index out of range or a non-finite coordinate
+ *   of a vertex a triangle uses (checked by the core), TypeError as computeFrames.
+ */
+export function vertexFrames(positions: Float32Array, uvs: Float32Array, indices: IndexArray | null | undefined, opts: VertexFramesOptions & { triangles: true }): VertexFramesResult & { triangleFrames: Float32Array; status: Uint8Array };
+export function vertexFrames(positions: Float32Array, uvs: Float32Array, indices?: IndexArray | null, opts?: VertexFramesOptions): VertexFramesResult;
+export function vertexFrames(positions: Float32Array, uvs: Float32Array, opts: VertexFramesOptions): VertexFramesResult;
+
+export interface VertexRescaler {
+  /** V'. */
+  readonly vertices: number;
+  /** b/a (depth included) of each output vertex under `opts` (rule, depth); row 2 of vertex frame v is scales[v]·n̂_v. */
+  normalScales(opts?: FrameOptions, out?: Float32Array): Float32Array;
+  /** Free the mesh's copy in wasm memory. */
+  dispose(): void;
+}
+
+/**
+ * For rule and depth controls on per-vertex frames: the b/a of each output
+ * vertex of `vf` (vertexFrames of the same mesh) under other options,
+ * without building the fans again.
+ */
+export function vertexRescaler(positions: Float32Array, uvs: Float32Array, indices: IndexArray | null | undefined, vf: Pick<VertexFramesResult, 'indices' | 'vertices'>): VertexRescaler;
 
 /** sqrt(l0/l1) of each frame's plane block (1: isotropic). */
 export function anisotropy(frames: Float32Array): Float32Array;

@@ -12,9 +12,13 @@
 // everywhere; every function is synchronous afterwards. A function called
 // before `init()` has resolved compiles the module synchronously on first
 // use (Node, workers, and browsers' main threads, which allow synchronous
-// compilation of modules under 8 MB — this one is about 90 kB).
+// compilation of modules under 8 MB — this one is about 140 kB).
+//
+// Two builds of the core are embedded, scalar and SIMD128; `init()` takes
+// the SIMD128 one where the engine validates it, `init({ backend:
+// 'scalar' })` forces the scalar one (both give the same bits).
 
-import { wasmBase64 } from './generated/texspace_wasm.js';
+import { scalarBase64, simd128Base64 } from './generated/texspace_wasm.js';
 
 /** Named normal-scale rules in the order of the ABI's rule codes (SPEC §4). */
 export const RULES = Object.freeze(['isotropic', 'lower', 'upper', 'arithmetic', 'geometric', 'harmonic', 'estimate']);
@@ -28,6 +32,9 @@ export const STATUS = Object.freeze({
   OUT_OF_RANGE: 8,
 });
 
+/** The two builds of the core: 'simd128' (WebAssembly SIMD, picked where the engine validates it) and 'scalar'. */
+export const BACKENDS = Object.freeze(['simd128', 'scalar']);
+
 function decodeBase64(b64) {
   if (typeof Buffer !== 'undefined') return new Uint8Array(Buffer.from(b64, 'base64'));
   const s = atob(b64);
@@ -36,38 +43,114 @@ function decodeBase64(b64) {
   return out;
 }
 
+const BASE64 = { scalar: scalarBase64, simd128: simd128Base64 };
+const bytesCache = {};
+const moduleBytes = (name) => (bytesCache[name] ??= decodeBase64(BASE64[name]));
+
 let W = null;
+let chosen = null; // the backend W was made from
 let loading = null;
+
+/** The backend asked for: an init() option, else TEXSPACE_BACKEND in Node's environment, else 'auto'. */
+function requestedBackend(opts) {
+  let b = opts?.backend;
+  if (b === undefined && typeof process !== 'undefined') b = process.env?.TEXSPACE_BACKEND || undefined;
+  b ??= 'auto';
+  if (b !== 'auto' && !BACKENDS.includes(b)) {
+    throw new RangeError(`texspace: unknown backend ${JSON.stringify(b)}: expected "auto", "simd128" or "scalar"`);
+  }
+  return b;
+}
+
+/**
+ * Which build to load: 'auto' takes the SIMD128 build where the engine
+ * validates it (feature detection by the module itself: an engine without
+ * SIMD rejects its v128 instructions), else the scalar one.
+ */
+function pickBackend(requested) {
+  if (requested === 'scalar') return 'scalar';
+  if (WebAssembly.validate(moduleBytes('simd128'))) return 'simd128';
+  if (requested === 'simd128') throw new Error('texspace: this engine does not support WebAssembly SIMD128 (the simd128 build does not validate); use backend "auto" or "scalar"');
+  return 'scalar';
+}
+
+function conflict(requested) {
+  return requested !== 'auto' && chosen !== null && requested !== chosen
+    ? new Error(`texspace: the ${chosen} build is already loaded; init({ backend: ${JSON.stringify(requested)} }) must come before any other call`)
+    : null;
+}
 
 /**
  * Instantiate the wasm core (asynchronously). Resolves when every function
- * is ready; calling it again returns the same promise.
+ * is ready; calling it again returns the same promise. \`opts.backend\`:
+ * 'auto' (default: SIMD128 where supported), 'simd128' or 'scalar' (to
+ * force the scalar build); in Node, the environment variable
+ * TEXSPACE_BACKEND does the same. The first call decides.
+ * @param {{backend?: 'auto' | 'simd128' | 'scalar'}} [opts]
  * @returns {Promise<void>}
  */
-export function init() {
-  if (!loading) {
-    loading = W
-      ? Promise.resolve()
-      : WebAssembly.instantiate(decodeBase64(wasmBase64), {}).then(({ instance }) => {
-          W ??= instance.exports;
-        });
+export function init(opts) {
+  let requested;
+  try {
+    requested = requestedBackend(opts);
+  } catch (e) {
+    return Promise.reject(e);
   }
-  return loading;
+  if (loading) {
+    const err = conflict(requested) ?? (chosen === null && requested !== 'auto' && requested !== loading.requested ? new Error(`texspace: init() is already loading another build than ${requested}`) : null);
+    return err ? Promise.reject(err) : loading.promise;
+  }
+  const err = conflict(requested);
+  if (err) return Promise.reject(err);
+  let promise;
+  if (W) {
+    promise = Promise.resolve();
+  } else {
+    let name;
+    try {
+      name = pickBackend(requested);
+    } catch (e) {
+      return Promise.reject(e);
+    }
+    promise = WebAssembly.instantiate(moduleBytes(name), {}).then(({ instance }) => {
+      if (!W) {
+        W = instance.exports;
+        chosen = name;
+      }
+    });
+  }
+  loading = { promise, requested };
+  return promise;
 }
 
-/** The instance's exports, compiled synchronously when `init()` has not resolved yet. */
+/** The build in use ('simd128' or 'scalar'), or null before the core is loaded. */
+export function backend() {
+  return chosen;
+}
+
+/** The instance's exports, compiled synchronously when \`init()\` has not resolved yet. */
 function core() {
   if (W) return W;
   try {
-    W = new WebAssembly.Instance(new WebAssembly.Module(decodeBase64(wasmBase64)), {}).exports;
+    const name = pickBackend(requestedBackend(undefined));
+    W = new WebAssembly.Instance(new WebAssembly.Module(moduleBytes(name)), {}).exports;
+    chosen = name;
   } catch (e) {
     throw new Error(`texspace: the WebAssembly core is not ready and cannot be compiled synchronously here (${e.message}): call \`await init()\` first`);
   }
   return W;
 }
 
-/** The same promise as `init()` (kept for code written before `init()` existed). */
-export const ready = init();
+/**
+ * Resolves when the core is ready: \`await ready\` is \`await init()\` (kept
+ * for code written before \`init()\` existed). A thenable, so that importing
+ * the package instantiates nothing and \`init({ backend })\` can still choose.
+ */
+export const ready = Object.freeze({
+  then: (onFulfilled, onRejected) => init().then(onFulfilled, onRejected),
+  catch: (onRejected) => init().catch(onRejected),
+  finally: (f) => init().finally(f),
+});
 
 // ------------------------------------------------------------ validation
 
@@ -87,43 +170,43 @@ function checkFloat32(fn, what, a, per) {
   }
 }
 
-function checkFinite(fn, what, a, per, item = 'vertex') {
+/** Non-finite light coordinates (a few values: checked here). */
+function checkFiniteLights(fn, a) {
   for (let i = 0; i < a.length; i++) {
     if (!Number.isFinite(a[i])) {
-      const v = (i / per) | 0;
-      const axis = (per === 2 ? 'st' : 'xyz')[i % per];
-      throw new RangeError(`${fn}: ${what}: ${item} ${v} has a non-finite coordinate (${axis} = ${a[i]})`);
+      throw new RangeError(`${fn}: lights: light ${(i / 3) | 0} has a non-finite coordinate (${'xyz'[i % 3]} = ${a[i]})`);
     }
   }
 }
 
-const INDEX_TYPES = [Uint32Array, Uint16Array, Uint8Array, Int32Array];
+// Index arrays by ABI kind code (crates/texspace-wasm INDEX_KINDS): the
+// core widens 16-, 8- and signed 32-bit indices itself and checks every
+// index against the vertex count.
+const INDEX_KINDS = new Map([
+  [Uint32Array, 1],
+  [Uint16Array, 2],
+  [Uint8Array, 3],
+  [Int32Array, 4],
+]);
 
-/** Returns a Uint32Array of indices (or null), checked against `vertices`. */
-function checkIndices(fn, indices, vertices) {
+/** The index kind code (0: none), after the checks that need no pass over the array. */
+function indexKind(fn, indices, vertices) {
   if (indices === null || indices === undefined) {
     if (vertices % 3 !== 0) {
       throw new RangeError(
         `${fn}: without indices the vertices are consecutive triples, but there are ${vertices} (not a multiple of 3)`,
       );
     }
-    return null;
+    return 0;
   }
-  if (!INDEX_TYPES.some((T) => indices instanceof T)) {
+  const kind = INDEX_KINDS.get(indices.constructor);
+  if (!kind) {
     throw new TypeError(`${fn}: indices must be a Uint32Array, Uint16Array, Uint8Array or Int32Array (or null), got ${typeName(indices)}`);
   }
   if (indices.length % 3 !== 0) {
     throw new RangeError(`${fn}: indices has length ${indices.length}, not a multiple of 3 (3 per triangle)`);
   }
-  for (let i = 0; i < indices.length; i++) {
-    const ix = indices[i];
-    if (ix < 0 || ix >= vertices) {
-      throw new RangeError(
-        `${fn}: triangle ${(i / 3) | 0}, corner ${i % 3}: vertex index ${ix} is out of range (there are ${vertices} vertices)`,
-      );
-    }
-  }
-  return indices instanceof Uint32Array ? indices : Uint32Array.from(indices);
+  return kind;
 }
 
 /** Parse {rule, depth, mode} into ABI codes. */
@@ -164,6 +247,12 @@ function splitArgs(indices, opts) {
   return [indices, opts];
 }
 
+/**
+ * The argument checks that need no pass over the data (types, lengths):
+ * index ranges and non-finite coordinates are checked by the core, in its
+ * own pass (crates/texspace-wasm), with messages naming the triangle or
+ * vertex.
+ */
 function checkMesh(fn, positions, uvs, indices) {
   checkFloat32(fn, 'positions', positions, 3);
   checkFloat32(fn, 'uvs', uvs, 2);
@@ -171,10 +260,9 @@ function checkMesh(fn, positions, uvs, indices) {
   if (uvs.length / 2 !== v) {
     throw new RangeError(`${fn}: positions has ${v} vertices but uvs has ${uvs.length / 2}: need one texture coordinate per vertex`);
   }
-  const ix = checkIndices(fn, indices, v);
-  checkFinite(fn, 'positions', positions, 3);
-  checkFinite(fn, 'uvs', uvs, 2);
-  return { v, ix, t: ix ? ix.length / 3 : v / 3 };
+  const kind = indexKind(fn, indices, v);
+  const ix = kind ? indices : null;
+  return { v, ix, kind, t: ix ? ix.length / 3 : v / 3 };
 }
 
 // ------------------------------------------------------------ wasm calls
@@ -186,19 +274,43 @@ function wasmError() {
   return new TextDecoder().decode(new Uint8Array(W.memory.buffer, p, n).slice());
 }
 
-/** Allocate every buffer first (growth detaches old views), then copy in. */
-function withBuffers(specs, body) {
+/**
+ * Allocate every buffer first (growth detaches old views), then copy the
+ * inputs in (one copy each), run \`body(ptrs)\`, free everything.
+ */
+function withBuffers(fn, specs, body) {
   const W = core();
-  const ptrs = specs.map((s) => W.ts_alloc(s.bytes));
+  const ptrs = [];
   try {
+    for (const s of specs) {
+      const p = W.ts_alloc(s.bytes);
+      if (p === 0) throw new RangeError(`${fn}: out of WebAssembly memory (${s.bytes.toLocaleString()} bytes more needed)`);
+      ptrs.push(p);
+    }
     const buf = W.memory.buffer;
     specs.forEach((s, i) => {
       if (s.input) new s.input.constructor(buf, ptrs[i], s.input.length).set(s.input);
     });
     return body(ptrs);
   } finally {
-    specs.forEach((s, i) => W.ts_free(ptrs[i], s.bytes));
+    ptrs.forEach((p, i) => W.ts_free(p, specs[i].bytes));
   }
+}
+
+/** The mesh's buffers for withBuffers: positions, uvs, indices (raw, of their own type). */
+function meshSpecs(positions, uvs, ix) {
+  return [
+    { bytes: positions.byteLength, input: positions },
+    { bytes: uvs.byteLength, input: uvs },
+    { bytes: ix ? ix.byteLength : 0, input: ix },
+  ];
+}
+
+/** The results leave wasm memory in one copy: into the caller's array, or a new one (slice). */
+function copyOut(view, into) {
+  if (!into) return view.slice();
+  into.set(view);
+  return into;
 }
 
 /**
@@ -217,15 +329,16 @@ function timer(timings) {
 }
 
 /**
- * Output arrays from `opts.out` (checked: type and length), or new ones.
- * `sizes` maps each name to [constructor, length].
+ * Output arrays from \`opts.out\`, checked (type and length); a name left
+ * out is null (a new array is made when the results are copied out).
+ * \`sizes\` maps each name to [constructor, length].
  */
 function outputs(fn, out, sizes) {
   if (out !== undefined && out !== null && typeof out !== 'object') throw new TypeError(`${fn}: out must be an object of typed arrays, got ${typeName(out)}`);
   const r = {};
   for (const [name, [T, n]] of Object.entries(sizes)) {
     const a = out?.[name];
-    if (a === undefined || a === null) r[name] = new T(n);
+    if (a === undefined || a === null) r[name] = null;
     else if (!(a instanceof T)) throw new TypeError(`${fn}: out.${name} must be a ${T.name}, got ${typeName(a)}`);
     else if (a.length !== n) throw new RangeError(`${fn}: out.${name} has length ${a.length}, needs ${n}`);
     else r[name] = a;
@@ -244,47 +357,37 @@ export function computeFrames(positions, uvs, indices, opts) {
   const fn = 'computeFrames';
   [indices, opts] = splitArgs(indices, opts);
   const clock = timer(opts?.timings);
-  const { v, ix, t } = checkMesh(fn, positions, uvs, indices);
+  const { v, ix, kind, t } = checkMesh(fn, positions, uvs, indices);
   const o = parseOptions(fn, opts);
   const res = outputs(fn, opts?.out, { frames: [Float32Array, 9 * t], status: [Uint8Array, t] });
   clock('validate');
-  return withBuffers(
-    [
-      { bytes: positions.byteLength, input: positions },
-      { bytes: uvs.byteLength, input: uvs },
-      { bytes: ix ? ix.byteLength : 0, input: ix },
-      { bytes: 36 * t },
-      { bytes: t },
-    ],
-    ([pp, pu, pi, po, ps]) => {
-      clock('copyIn');
-      const rc = W.ts_frames(pp, pu, v, pi, t, ix ? 1 : 0, o.ruleCode, o.ruleK, o.depth, o.modeCode, po, ps);
-      if (rc !== 0) throw new Error(`${fn}: ${wasmError()}`);
-      clock('core');
-      const buf = W.memory.buffer;
-      res.frames.set(new Float32Array(buf, po, 9 * t));
-      res.status.set(new Uint8Array(buf, ps, t));
-      clock('copyOut');
-      return { frames: res.frames, status: res.status, triangles: t };
-    },
-  );
+  return withBuffers(fn, [...meshSpecs(positions, uvs, ix), { bytes: 36 * t }, { bytes: t }], ([pp, pu, pi, po, ps]) => {
+    clock('copyIn');
+    const rc = W.ts_frames(pp, pu, v, pi, ix ? ix.length : 0, kind, o.ruleCode, o.ruleK, o.depth, o.modeCode, po, ps);
+    if (rc !== 0) throw new RangeError(`${fn}: ${wasmError()}`);
+    clock('core');
+    const buf = W.memory.buffer;
+    const frames = copyOut(new Float32Array(buf, po, 9 * t), res.frames);
+    const status = copyOut(new Uint8Array(buf, ps, t), res.status);
+    clock('copyOut');
+    return { frames, status, triangles: t };
+  });
 }
 
 /**
  * Unit texture-space directions normalise(M_t·L_i) of directional lights
- * (or, with `point: true`, of light positions seen from each centroid).
+ * (or, with \`point: true\`, of light positions seen from each centroid).
  * @returns {{directions: Float32Array, status: Uint8Array, triangles: number, lights: number}}
  */
 export function transformLights(positions, uvs, indices, lights, opts) {
   const fn = 'transformLights';
   const clock = timer(opts?.timings);
-  const { v, ix, t } = checkMesh(fn, positions, uvs, indices);
+  const { v, ix, kind, t } = checkMesh(fn, positions, uvs, indices);
   checkFloat32(fn, 'lights', lights, 3);
-  checkFinite(fn, 'lights', lights, 3, 'light');
+  checkFiniteLights(fn, lights);
   const o = parseOptions(fn, opts);
   const n = lights.length / 3;
   const res = outputs(fn, opts?.out, { directions: [Float32Array, 3 * t * n], status: [Uint8Array, t] });
-  clock('validate');
   if (!o.point) {
     for (let i = 0; i < n; i++) {
       if (lights[3 * i] === 0 && lights[3 * i + 1] === 0 && lights[3 * i + 2] === 0) {
@@ -292,89 +395,126 @@ export function transformLights(positions, uvs, indices, lights, opts) {
       }
     }
   }
-  return withBuffers(
-    [
-      { bytes: positions.byteLength, input: positions },
-      { bytes: uvs.byteLength, input: uvs },
-      { bytes: ix ? ix.byteLength : 0, input: ix },
-      { bytes: lights.byteLength, input: lights },
-      { bytes: 12 * t * n },
-      { bytes: t },
-    ],
-    ([pp, pu, pi, pl, po, ps]) => {
-      clock('copyIn');
-      const rc = W.ts_lights(pp, pu, v, pi, t, ix ? 1 : 0, o.ruleCode, o.ruleK, o.depth, o.modeCode, pl, n, o.point ? 1 : 0, po, ps);
-      if (rc !== 0) throw new Error(`${fn}: ${wasmError()}`);
-      clock('core');
-      const buf = W.memory.buffer;
-      res.directions.set(new Float32Array(buf, po, 3 * t * n));
-      res.status.set(new Uint8Array(buf, ps, t));
-      clock('copyOut');
-      return { directions: res.directions, status: res.status, triangles: t, lights: n };
-    },
-  );
+  clock('validate');
+  return withBuffers(fn, [...meshSpecs(positions, uvs, ix), { bytes: lights.byteLength, input: lights }, { bytes: 12 * t * n }, { bytes: t }], ([pp, pu, pi, pl, po, ps]) => {
+    clock('copyIn');
+    const rc = W.ts_lights(pp, pu, v, pi, ix ? ix.length : 0, kind, o.ruleCode, o.ruleK, o.depth, o.modeCode, pl, n, o.point ? 1 : 0, po, ps);
+    if (rc !== 0) throw new RangeError(`${fn}: ${wasmError()}`);
+    clock('core');
+    const buf = W.memory.buffer;
+    const directions = copyOut(new Float32Array(buf, po, 3 * t * n), res.directions);
+    const status = copyOut(new Uint8Array(buf, ps, t), res.status);
+    clock('copyOut');
+    return { directions, status, triangles: t, lights: n };
+  });
 }
 
-// ------------------------------------------------------------ helpers in JS
-
 /**
- * Per-vertex frames by the Rust core (texspace::vertex): at each vertex the
- * angle-weighted mean of ∂p/∂s, ∂p/∂t and b/a over its OK triangles (corner
- * angles in positional space) and the normalised weighted normal, giving
- * M_v = [∂p/∂s; ∂p/∂t; (b/a)·n̂]. Triangles of opposite UV winding are never
- * averaged together: a vertex used by both is split in two, so the mesh is
- * re-indexed (`indices`, `remap` to the input vertex of each output vertex).
+ * Per-vertex frames by the Rust core (texspace::vertex), called directly:
+ * at each vertex the angle-weighted mean of ∂p/∂s, ∂p/∂t and b/a over the
+ * OK triangles of its fan (corner angles in positional space) and the
+ * normalised weighted normal, giving M_v = [∂p/∂s; ∂p/∂t; (b/a)·n̂]. A
+ * vertex is split where its triangles form several fans (opposite uv
+ * winding, separate fans, hard edges), so the mesh is re-indexed
+ * (\`indices\`, and \`remap\` to the input vertex of each output vertex).
  * Degenerate triangles contribute nothing (their corners borrow from the
- * neighbours). Mode must be "direction".
+ * neighbours). Mode must be "direction". \`opts.triangles: true\` also
+ * returns the per-triangle frames and status (\`triangleFrames\`,
+ * \`status\`), computed once in the same call (the vertex frames are made
+ * from them); without it none are stored.
  * @returns {{frames: Float32Array, vertexStatus: Uint8Array, remap: Uint32Array, indices: Uint32Array,
- *   vertices: number, triangleFrames: Float32Array, status: Uint8Array}}
+ *   vertices: number, triangles: number, triangleFrames?: Float32Array, status?: Uint8Array}}
  */
 export function vertexFrames(positions, uvs, indices, opts) {
   const fn = 'vertexFrames';
   [indices, opts] = splitArgs(indices, opts);
   const clock = timer(opts?.timings);
-  const { v, ix, t } = checkMesh(fn, positions, uvs, indices);
+  const { v, ix, kind, t } = checkMesh(fn, positions, uvs, indices);
   const o = parseOptions(fn, opts);
-  clock('validate');
   if (o.modeCode !== 0) throw new RangeError(`${fn}: per-vertex frames average the rows of M: mode must be "direction"`);
-  const cap = 2 * v; // a vertex is split in two at most
-  return withBuffers(
-    [
-      { bytes: positions.byteLength, input: positions },
-      { bytes: uvs.byteLength, input: uvs },
-      { bytes: ix ? ix.byteLength : 0, input: ix },
-      { bytes: 36 * cap },
-      { bytes: cap },
-      { bytes: 4 * cap },
-      { bytes: 12 * t },
-      { bytes: 4 },
-      { bytes: 36 * t },
-      { bytes: t },
-    ],
-    ([pp, pu, pi, pf, ps, pr, pix, pn, ptf, pts]) => {
-      clock('copyIn');
-      // The per-triangle frames from the same copied-in mesh (checked once).
-      const rt = W.ts_frames(pp, pu, v, pi, t, ix ? 1 : 0, o.ruleCode, o.ruleK, o.depth, 0, ptf, pts);
-      if (rt !== 0) throw new Error(`${fn}: ${wasmError()}`);
-      const rc = W.ts_vertex_frames(pp, pu, v, pi, t, ix ? 1 : 0, o.ruleCode, o.ruleK, o.depth, cap, pf, ps, pr, pix, pn);
-      if (rc !== 0) throw new Error(`${fn}: ${wasmError()}`);
+  const tri = !!opts?.triangles;
+  clock('validate');
+  return withBuffers(fn, [...meshSpecs(positions, uvs, ix), { bytes: tri ? 36 * t : 0 }, { bytes: tri ? t : 0 }], ([pp, pu, pi, ptf, pts]) => {
+    clock('copyIn');
+    const rc = W.ts_vertex_frames(pp, pu, v, pi, ix ? ix.length : 0, kind, o.ruleCode, o.ruleK, o.depth, tri ? 1 : 0, ptf, pts);
+    if (rc !== 0) throw new RangeError(`${fn}: ${wasmError()}`);
+    clock('core');
+    try {
+      const n = W.ts_vertex_count();
       const buf = W.memory.buffer;
-      clock('core');
-      const n = new Uint32Array(buf, pn, 1)[0];
       const r = {
-        frames: new Float32Array(buf, pf, 9 * n).slice(),
-        vertexStatus: new Uint8Array(buf, ps, n).slice(),
-        remap: new Uint32Array(buf, pr, n).slice(),
-        indices: new Uint32Array(buf, pix, 3 * t).slice(),
+        frames: new Float32Array(buf, W.ts_vertex_ptr(0), 9 * n).slice(),
+        vertexStatus: new Uint8Array(buf, W.ts_vertex_ptr(1), n).slice(),
+        remap: new Uint32Array(buf, W.ts_vertex_ptr(2), n).slice(),
+        indices: new Uint32Array(buf, W.ts_vertex_ptr(3), 3 * t).slice(),
         vertices: n,
-        triangleFrames: new Float32Array(buf, ptf, 9 * t).slice(),
-        status: new Uint8Array(buf, pts, t).slice(),
+        triangles: t,
       };
+      if (tri) {
+        r.triangleFrames = new Float32Array(buf, ptf, 9 * t).slice();
+        r.status = new Uint8Array(buf, pts, t).slice();
+      }
       clock('copyOut');
       return r;
-    },
-  );
+    } finally {
+      W.ts_vertex_release();
+    }
+  });
 }
+
+/**
+ * For a rule or depth control on per-vertex frames: the b/a of each output
+ * vertex of \`vertexFrames(positions, uvs, indices, …)\` (its result
+ * \`vf\`) under other options, without building the fans again — one pass
+ * of the core's per-triangle kernel and a weighted sum per corner (the
+ * fans, weights and normals do not depend on the rule). The third row of
+ * vertex frame v is then \`scales[v]·n̂_v\`. The mesh is copied into wasm
+ * memory once and kept there until \`dispose()\`.
+ * @returns {{vertices: number, normalScales(opts?: object, out?: Float32Array): Float32Array, dispose(): void}}
+ */
+export function vertexRescaler(positions, uvs, indices, vf) {
+  const fn = 'vertexRescaler';
+  const { v, ix, kind, t } = checkMesh(fn, positions, uvs, indices);
+  if (!vf || !(vf.indices instanceof Uint32Array) || vf.indices.length !== 3 * t || !Number.isInteger(vf.vertices)) {
+    throw new TypeError(`${fn}: vf must be the vertexFrames result of this mesh (indices of ${3 * t} output vertex numbers)`);
+  }
+  const W = core();
+  const specs = [...meshSpecs(positions, uvs, ix), { bytes: vf.indices.byteLength, input: vf.indices }, { bytes: 24 * t }, { bytes: 4 * vf.vertices }];
+  const ptrs = [];
+  const free = () => {
+    ptrs.forEach((p, i) => W.ts_free(p, specs[i].bytes));
+    ptrs.length = 0;
+  };
+  try {
+    for (const s of specs) {
+      const p = W.ts_alloc(s.bytes);
+      if (p === 0) throw new RangeError(`${fn}: out of WebAssembly memory (${s.bytes.toLocaleString()} bytes more needed)`);
+      ptrs.push(p);
+    }
+    const buf = W.memory.buffer;
+    specs.forEach((s, i) => s.input && new s.input.constructor(buf, ptrs[i], s.input.length).set(s.input));
+    const [pp, pu, pi, , pw] = ptrs;
+    if (W.ts_corner_weights(pp, pu, v, pi, ix ? ix.length : 0, kind, pw) !== 0) throw new RangeError(`${fn}: ${wasmError()}`);
+  } catch (e) {
+    free();
+    throw e;
+  }
+  return {
+    vertices: vf.vertices,
+    normalScales(opts, out) {
+      if (!ptrs.length) throw new Error(`${fn}: normalScales after dispose()`);
+      const o = parseOptions(fn, opts);
+      if (out !== undefined && !(out instanceof Float32Array && out.length === vf.vertices)) throw new TypeError(`${fn}: out must be a Float32Array of ${vf.vertices}`);
+      const [pp, pu, pi, pv, pw, po] = ptrs;
+      const rc = W.ts_vertex_normal_scales(pp, pu, v, pi, ix ? ix.length : 0, kind, o.ruleCode, o.ruleK, o.depth, pv, pw, vf.vertices, po);
+      if (rc !== 0) throw new RangeError(`${fn}: ${wasmError()}`);
+      return copyOut(new Float32Array(W.memory.buffer, po, vf.vertices), out);
+    },
+    dispose: free,
+  };
+}
+
+// ------------------------------------------------------------ helpers in JS
 
 /**
  * Anisotropy sqrt(l0/l1) of each frame's plane block (rows 0 and 1 of M:
@@ -436,7 +576,7 @@ export function framesFromGeometry(geometry, opts = {}) {
   const uvs = attributeArray(geometry.attributes[uv], 2, uv);
   const indices = geometry.index ? geometry.index.array : null;
   if (smooth) {
-    const r = vertexFrames(positions, uvs, indices, frameOpts);
+    const r = vertexFrames(positions, uvs, indices, { ...frameOpts, triangles: true });
     return { frames: r.triangleFrames, status: r.status, triangles: r.status.length, vertexFrames: r };
   }
   return computeFrames(positions, uvs, indices, frameOpts);

@@ -102,7 +102,7 @@ export function setFrameAttributes(geometry, opts = {}) {
   let vertexStatus;
   let remap;
   if (smooth) {
-    const r = vertexFrames(positions, uvs, index, frameOpts);
+    const r = vertexFrames(positions, uvs, index, { ...frameOpts, triangles: true });
     regather(geometry, r.vertices, (i) => r.remap[i]);
     geometry.setIndex(new BufferAttribute(r.vertices > 65535 ? r.indices : Uint16Array.from(r.indices), 1));
     rows = r.frames;

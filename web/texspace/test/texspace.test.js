@@ -7,7 +7,7 @@ import { readFileSync, existsSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import path from 'node:path';
 
-import { computeFrames, transformLights, framesFromGeometry, vertexFrames, anisotropy, RULES, STATUS } from '../index.js';
+import { computeFrames, transformLights, framesFromGeometry, vertexFrames, vertexRescaler, anisotropy, RULES, STATUS } from '../index.js';
 
 const f32 = (a) => new Float32Array(a);
 const det3 = (m) =>
@@ -149,10 +149,17 @@ test('errors name what is wrong', () => {
   ex(() => computeFrames(f32(12), f32(8)), /consecutive triples, but there are 4/);
   ex(() => computeFrames(P, C, Uint32Array.of(0, 1, 2, 0, 2, 3)), /triangle 1, corner 2: vertex index 3 is out of range \(there are 3 vertices\)/);
   ex(() => computeFrames(P, C, Int32Array.of(0, -1, 2)), /triangle 0, corner 1: vertex index -1/);
+  ex(() => computeFrames(P, C, Uint16Array.of(0, 1, 2, 3, 1, 2)), /triangle 1, corner 0: vertex index 3 is out of range/);
+  ex(() => computeFrames(P, C, Uint8Array.of(0, 1, 200)), /triangle 0, corner 2: vertex index 200 is out of range/);
+  ex(() => vertexFrames(P, C, Uint32Array.of(0, 1, 5)), /vertexFrames: triangle 0, corner 2: vertex index 5/);
   ex(() => computeFrames(P, C, Uint32Array.of(0, 1)), /indices has length 2, not a multiple of 3/);
   ex(() => computeFrames(P, C, [0, 1, 2]), /indices must be a Uint32Array/);
   ex(() => computeFrames(f32([0, 0, 0, 2, 0, 0, 0, NaN, 0]), C), /positions: vertex 2 has a non-finite coordinate \(y = NaN\)/);
   ex(() => computeFrames(P, f32([0, 0, Infinity, 0, 0, 1])), /uvs: vertex 1 has a non-finite coordinate \(s = Infinity\)/);
+  ex(() => vertexFrames(P, f32([0, 0, 1, 0, 0, -Infinity])), /vertexFrames: uvs: vertex 2 has a non-finite coordinate \(t = -Infinity\), used by triangle 0/);
+  ex(() => transformLights(P, f32([0, 0, 1, 0, NaN, 1]), null, f32([0, 0, 1])), /transformLights: uvs: vertex 2 has a non-finite coordinate \(s = NaN\)/);
+  // The core checks the vertices the triangles use: one that none uses may hold anything.
+  assert.deepEqual([...computeFrames(f32([...P, NaN, 0, 0]), f32([...C, 0, Infinity]), Uint32Array.of(0, 1, 2)).status], [0]);
   ex(() => computeFrames(P, C, { rule: 'median' }), /unknown normal-scale rule "median"/);
   ex(() => computeFrames(P, C, { rule: -1 }), /positive finite/);
   ex(() => computeFrames(P, C, { depth: 0 }), /depth must be a positive finite number, got 0/);
@@ -221,7 +228,7 @@ test('vertexFrames: the core angle-weighted frames, re-indexed at mirror boundar
   // Two triangles of one affine map: every vertex frame equals both triangle frames.
   const p = f32([0, 0, 0, 2, 0, 0, 0, 1, 0, 2, 1, 0]);
   const c = f32([0, 0, 1, 0, 0, 1, 1, 1]);
-  const r = vertexFrames(p, c, Uint32Array.of(0, 1, 2, 1, 3, 2), { rule: 'upper' });
+  const r = vertexFrames(p, c, Uint32Array.of(0, 1, 2, 1, 3, 2), { rule: 'upper', triangles: true });
   assert.equal(r.vertices, 4);
   assert.deepEqual([...r.remap], [0, 1, 2, 3]);
   assert.deepEqual([...r.indices], [0, 1, 2, 1, 3, 2]);
@@ -277,4 +284,43 @@ test('init() and no top-level await: require() loads the package (Node ≥ 20.19
     assert.ok(Object.values(timings).every((ms) => ms >= 0));
   }
   assert.throws(() => computeFrames(P, C, null, { out: { frames: new Float64Array(9) } }), /out\.frames must be a Float32Array, got Float64Array/);
+});
+
+test('vertexRescaler: per-vertex b/a under a new rule equals vertexFrames at that rule', () => {
+  // A wavy indexed grid with stretched, sheared uvs: b/a varies per triangle.
+  const n = 24;
+  const p = new Float32Array(3 * (n + 1) ** 2);
+  const c = new Float32Array(2 * (n + 1) ** 2);
+  for (let j = 0, k = 0; j <= n; j++) {
+    for (let i = 0; i <= n; i++, k++) {
+      const [x, y] = [i / n, j / n];
+      p.set([x, y, 0.2 * Math.sin(7 * x) * Math.cos(5 * y)], 3 * k);
+      c.set([x * (1 + 2 * y) + 0.3 * y * y, y * (0.5 + x)], 2 * k);
+    }
+  }
+  const ix = new Uint32Array(6 * n * n);
+  for (let j = 0, q = 0; j < n; j++) for (let i = 0; i < n; i++, q++) {
+    const a = j * (n + 1) + i;
+    ix.set([a, a + 1, a + n + 2, a, a + n + 2, a + n + 1], 6 * q);
+  }
+  const vf = vertexFrames(p, c, ix, { rule: 'estimate' });
+  const r = vertexRescaler(p, c, ix, vf);
+  let worst = 0;
+  let change = 0;
+  for (const [rule, depth] of [['upper', 1], ['lower', 2], ['isotropic', 1], [0.6, 1], ['geometric', 0.5]]) {
+    const want = vertexFrames(p, c, ix, { rule, depth });
+    assert.deepEqual(want.indices, vf.indices, 'the fans do not depend on the rule');
+    const ba = r.normalScales({ rule, depth });
+    for (let v = 0; v < vf.vertices; v++) {
+      const w = Math.hypot(want.frames[9 * v + 6], want.frames[9 * v + 7], want.frames[9 * v + 8]);
+      const old = Math.hypot(vf.frames[9 * v + 6], vf.frames[9 * v + 7], vf.frames[9 * v + 8]);
+      worst = Math.max(worst, Math.abs(ba[v] - w) / w);
+      change = Math.max(change, Math.abs(w - old) / old);
+    }
+  }
+  assert.ok(worst < 1e-6, `relative difference ${worst}`);
+  assert.ok(change > 0.1, `the rules give different b/a (${change})`);
+  r.dispose();
+  assert.throws(() => r.normalScales({ rule: 'upper' }), /after dispose/);
+  assert.throws(() => vertexRescaler(p, c, ix, { indices: new Uint32Array(3), vertices: 1 }), /must be the vertexFrames result of this mesh/);
 });

@@ -1,0 +1,160 @@
+use super::*;
+
+const P: [f32; 9] = [0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 1.0, 0.0];
+const C: [f32; 6] = [0.0, 0.0, 1.0, 0.0, 0.0, 1.0];
+
+#[test]
+fn worked_example_through_the_flat_api() {
+    let mut out = [0.0f32; 9];
+    let mut st = [9u8; 1];
+    frames(&P, &C, Indices::None, options(2, 0.0, 1.0, 0).unwrap(), &mut out, &mut st).unwrap();
+    assert_eq!(out, [2.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 2.0]);
+    assert_eq!(st, [0]);
+}
+
+#[test]
+fn errors_name_the_triangle_for_every_index_type() {
+    let mut out = [0.0f32; 9];
+    let mut st = [0u8; 1];
+    let o = FrameOptions::default();
+    let e = frames(&P, &C, Indices::U32(&[0, 1, 7]), o, &mut out, &mut st).unwrap_err();
+    assert!(e.contains("triangle 0, corner 2: vertex index 7 is out of range (there are 3 vertices)"), "{e}");
+    let e = frames(&P, &C, Indices::U16(&[0, 3, 1]), o, &mut out, &mut st).unwrap_err();
+    assert!(e.contains("triangle 0, corner 1: vertex index 3"), "{e}");
+    let e = frames(&P, &C, Indices::U8(&[9, 1, 2]), o, &mut out, &mut st).unwrap_err();
+    assert!(e.contains("triangle 0, corner 0: vertex index 9"), "{e}");
+    let e = frames(&P, &C, Indices::I32(&[0, -1, 2]), o, &mut out, &mut st).unwrap_err();
+    assert!(e.contains("triangle 0, corner 1: vertex index -1 is out of range"), "{e}");
+    // Widened indices give the u32 result.
+    let mut a = [0.0f32; 9];
+    frames(&P, &C, Indices::U8(&[0, 1, 2]), o, &mut a, &mut st).unwrap();
+    frames(&P, &C, Indices::I32(&[0, 1, 2]), o, &mut out, &mut st).unwrap();
+    assert_eq!(a, out);
+}
+
+#[test]
+fn a_non_finite_coordinate_of_a_used_vertex_is_an_error_naming_it() {
+    let mut p = P;
+    p[7] = f32::NAN;
+    let mut out = [0.0f32; 9];
+    let mut st = [0u8; 1];
+    let o = FrameOptions::default();
+    let e = frames(&p, &C, Indices::None, o, &mut out, &mut st).unwrap_err();
+    assert_eq!(e, "positions: vertex 2 has a non-finite coordinate (y = NaN), used by triangle 0");
+    let mut c = C;
+    c[2] = f32::NEG_INFINITY;
+    let e = frames(&P, &c, Indices::None, o, &mut out, &mut st).unwrap_err();
+    assert_eq!(e, "uvs: vertex 1 has a non-finite coordinate (s = -Infinity), used by triangle 0");
+    let mut l = vec![0.0f32; 3];
+    let e = lights(&P, &c, Indices::None, o, &[0.0, 0.0, 1.0], false, &mut l, &mut st).unwrap_err();
+    assert!(e.starts_with("uvs: vertex 1"), "{e}");
+    let e = vertex_frames(&P, &c, Indices::None, o, None).err().unwrap();
+    assert!(e.starts_with("uvs: vertex 1"), "{e}");
+    // A vertex no triangle uses does not matter.
+    let p4: Vec<f32> = P.iter().copied().chain([f32::NAN, 0.0, 0.0]).collect();
+    let c4: Vec<f32> = C.iter().copied().chain([0.0, f32::INFINITY]).collect();
+    frames(&p4, &c4, Indices::U32(&[0, 1, 2]), o, &mut out, &mut st).unwrap();
+    assert_eq!(st, [0]);
+}
+
+/// A wavy grid with stretched, sheared uvs (b/a varies from triangle to
+/// triangle), a mirrored strip, and a degenerate triangle.
+fn grid(n: usize) -> (Vec<f32>, Vec<f32>, Vec<u32>) {
+    let mut p = Vec::new();
+    let mut c = Vec::new();
+    for j in 0..=n {
+        for i in 0..=n {
+            let (x, y) = (i as f32 / n as f32, j as f32 / n as f32);
+            p.extend([x, y, 0.2 * (7.0 * x).sin() * (5.0 * y).cos()]);
+            let s = x * (1.0 + 2.0 * y) + 0.3 * y * y;
+            c.extend([if j > n / 2 { s } else { -s }, y * (0.5 + x)]);
+        }
+    }
+    let mut ix = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            let a = (j * (n + 1) + i) as u32;
+            let r = (n + 1) as u32;
+            ix.extend([a, a + 1, a + r + 1, a, a + r + 1, a + r]);
+        }
+    }
+    ix.extend([0, 0, 1]);
+    (p, c, ix)
+}
+
+#[test]
+fn vertex_frames_with_and_without_triangle_output_agree() {
+    let (p, c, ix) = grid(23);
+    let t = ix.len() / 3;
+    let o = options(6, 0.0, 1.5, 0).unwrap();
+    let a = vertex_frames(&p, &c, Indices::U32(&ix), o, None).unwrap();
+    let (mut tf, mut ts) = (vec![0.0f32; 9 * t], vec![0u8; t]);
+    let b = vertex_frames(&p, &c, Indices::U32(&ix), o, Some((&mut tf, &mut ts))).unwrap();
+    assert_eq!(a.matrices.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), b.matrices.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+    assert_eq!(a.frames.indices, b.frames.indices);
+    assert_eq!(a.frames.remap, b.frames.remap);
+    let (mut f, mut s) = (vec![0.0f32; 9 * t], vec![0u8; t]);
+    frames(&p, &c, Indices::U32(&ix), o, &mut f, &mut s).unwrap();
+    assert_eq!(tf, f);
+    assert_eq!(ts, s);
+    assert!(s.iter().any(|&x| x != 0), "the grid has a degenerate triangle: {:?}", s.iter().filter(|&&x| x != 0).collect::<Vec<_>>());
+    assert!(a.frames.len() > p.len() / 3, "split vertices: {} of {}", a.frames.len(), p.len() / 3);
+}
+
+#[test]
+fn vertex_normal_scales_equal_vertex_frames_at_the_new_rule() {
+    let (p, c, ix) = grid(31);
+    let t = ix.len() / 3;
+    let built = vertex_frames(&p, &c, Indices::U32(&ix), options(6, 0.0, 1.0, 0).unwrap(), None).unwrap();
+    let n = built.frames.len();
+    let flat: Vec<u32> = built.frames.indices.iter().flatten().copied().collect();
+    let m = Mesh::new(&p, &c, Indices::U32(&ix)).unwrap();
+    let mut w = vec![0.0f64; 3 * t];
+    corner_weights(&m, &mut w).unwrap();
+    let mut worst = 0.0f64;
+    let mut spread = (f32::MAX, 0.0f32);
+    for (rule, k, depth) in [(0, 0.0, 1.0), (1, 0.0, 1.0), (2, 0.0, 2.0), (3, 0.0, 1.0), (4, 0.0, 0.5), (5, 0.0, 1.0), (6, 0.0, 3.0), (7, 0.8, 1.0)] {
+        let o = options(rule, k, depth, 0).unwrap();
+        let mut ba = vec![0.0f32; n];
+        vertex_normal_scales(&m, o, &flat, &w, &mut ba).unwrap();
+        let fresh = vertex_frames(&p, &c, Indices::U32(&ix), o, None).unwrap();
+        assert_eq!(fresh.frames.indices, built.frames.indices, "the fans do not depend on the rule");
+        for v in 0..n {
+            let want = fresh.frames.normal_scale[v];
+            worst = worst.max(((ba[v] - want) / want).abs() as f64);
+            spread = (spread.0.min(want), spread.1.max(want));
+        }
+    }
+    assert!(worst < 1e-6, "relative difference {worst:e}");
+    assert!(spread.1 > 1.5 * spread.0, "b/a varies over the mesh and the rules: {spread:?}");
+    // A wrong weighting (plain mean) would not pass.
+    let mut plain = vec![(0.0f64, 0.0f64); n];
+    let mut f = vec![0.0f32; 9 * t];
+    let mut s = vec![0u8; t];
+    frames(&p, &c, Indices::U32(&ix), options(2, 0.0, 1.0, 0).unwrap(), &mut f, &mut s).unwrap();
+    for (ci, &v) in flat.iter().enumerate() {
+        let tri = ci / 3;
+        if s[tri] == 0 {
+            let r = &f[9 * tri + 6..9 * tri + 9];
+            plain[v as usize].0 += (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt() as f64;
+            plain[v as usize].1 += 1.0;
+        }
+    }
+    let fresh = vertex_frames(&p, &c, Indices::U32(&ix), options(2, 0.0, 1.0, 0).unwrap(), None).unwrap();
+    let off = (0..n).map(|v| ((plain[v].0 / plain[v].1.max(1.0)) as f32 - fresh.frames.normal_scale[v]).abs() / fresh.frames.normal_scale[v]).fold(0.0f32, f32::max);
+    assert!(off > 1e-4, "the plain mean differs ({off:e}), so the comparison can fail");
+}
+
+#[test]
+fn vertex_normal_scales_check_their_arguments() {
+    let (p, c, ix) = grid(3);
+    let t = ix.len() / 3;
+    let m = Mesh::new(&p, &c, Indices::U32(&ix)).unwrap();
+    let w = vec![1.0f64; 3 * t];
+    let mut out = vec![0.0f32; 4];
+    let vi = vec![5u32; 3 * t];
+    let e = vertex_normal_scales(&m, FrameOptions::default(), &vi, &w, &mut out).unwrap_err();
+    assert!(e.contains("output vertex index 5 of corner 0 is out of range (there are 4 output vertices)"), "{e}");
+    let e = vertex_normal_scales(&m, FrameOptions::default(), &vi[1..], &w, &mut out).unwrap_err();
+    assert!(e.contains("need"), "{e}");
+}

@@ -1,0 +1,153 @@
+// The package's two builds of the core, scalar and SIMD128, loaded side by
+// side (two instances of index.js, told apart by a query string) and
+// compared bit for bit on seeded random meshes whose sizes sit around the
+// lane widths and chunk sizes (soup and indexed, every rule and mode,
+// degenerate and mirrored triangles): frames, status, light directions,
+// per-vertex frames and the per-vertex rescaler.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { spawnSync } from 'node:child_process';
+import { fileURLToPath } from 'node:url';
+
+import { scalarBase64, simd128Base64 } from '../generated/texspace_wasm.js';
+
+const S = await import('../index.js?backend=scalar');
+const V = await import('../index.js?backend=simd128');
+await S.init({ backend: 'scalar' });
+const simdSupported = WebAssembly.validate(Buffer.from(simd128Base64, 'base64'));
+const skip = !simdSupported && 'this engine does not validate the SIMD128 build';
+if (simdSupported) await V.init({ backend: 'simd128' });
+
+const bits = (a) => new Uint32Array(a.buffer, a.byteOffset, a.length);
+function sameBits(a, b, what) {
+  assert.equal(a.length, b.length, `${what}: length`);
+  const x = bits(a);
+  const y = bits(b);
+  for (let i = 0; i < x.length; i++) {
+    if (x[i] !== y[i]) assert.fail(`${what}: element ${i}: scalar ${a[i]} (0x${x[i].toString(16)}) vs simd128 ${b[i]} (0x${y[i].toString(16)})`);
+  }
+}
+
+/** SplitMix32-style seeded generator: uniform in [0, 1). */
+function rng(seed) {
+  let s = seed >>> 0;
+  return () => {
+    s = (s + 0x9e3779b9) >>> 0;
+    let z = s;
+    z = Math.imul(z ^ (z >>> 16), 0x85ebca6b) >>> 0;
+    z = Math.imul(z ^ (z >>> 13), 0xc2b2ae35) >>> 0;
+    return ((z ^ (z >>> 16)) >>> 0) / 2 ** 32;
+  };
+}
+
+/**
+ * T triangles: indexed over a shared pool of vertices (so vertices are
+ * shared and fans form), or a soup. Anisotropic, mirrored and degenerate
+ * triangles by construction; coordinates of mixed magnitudes.
+ */
+function randomMesh(t, indexed, seed) {
+  const r = rng(seed);
+  const nv = indexed ? Math.max(3, Math.ceil(t / 2) + 2) : 3 * t;
+  const p = new Float32Array(3 * nv);
+  const c = new Float32Array(2 * nv);
+  const scale = [1, 1e-3, 1e3][seed % 3];
+  for (let i = 0; i < nv; i++) {
+    for (let k = 0; k < 3; k++) p[3 * i + k] = (r() * 4 - 2) * scale;
+    c[2 * i] = r() * 3;
+    c[2 * i + 1] = r() * 0.5 - 0.1;
+  }
+  let ix = null;
+  if (indexed) {
+    ix = new Uint32Array(3 * t);
+    for (let i = 0; i < t; i++) {
+      // Mostly local triangles (fans), some long ones.
+      const a = Math.floor(r() * nv);
+      for (let k = 0; k < 3; k++) ix[3 * i + k] = r() < 0.9 ? (a + Math.floor(r() * 5)) % nv : Math.floor(r() * nv);
+    }
+  }
+  // Degenerate triangles: collinear positions, collinear uvs, a repeated corner.
+  const corner = (tri, k) => (ix ? ix[3 * tri + k] : 3 * tri + k);
+  for (let tri = 5; tri < t; tri += 97) {
+    const [a, b, d] = [0, 1, 2].map((k) => corner(tri, k));
+    if (tri % 3 === 0) for (let k = 0; k < 3; k++) p[3 * d + k] = 2 * p[3 * b + k] - p[3 * a + k];
+    else if (tri % 3 === 1) for (let k = 0; k < 2; k++) c[2 * d + k] = 2 * c[2 * b + k] - c[2 * a + k];
+    else if (ix) ix[3 * tri + 2] = ix[3 * tri];
+  }
+  return { p, c, ix };
+}
+
+// Around the SIMD lane width (4), the x86 tiles (8, 16), and the chunk sizes
+// of the batch drivers and the rescaler (1024, 4096, 16384).
+const SIZES = [0, 1, 2, 3, 4, 5, 7, 8, 9, 15, 16, 17, 31, 33, 63, 64, 65, 127, 129, 1023, 1024, 1025, 4095, 4097, 16383, 16384, 16385];
+const RULE_CHOICES = ['estimate', 'isotropic', 'lower', 'upper', 'arithmetic', 'geometric', 'harmonic', 0.7];
+
+test('two builds are shipped and the loader picks SIMD128 where the engine validates it', () => {
+  assert.notEqual(scalarBase64, simd128Base64, 'the SIMD128 build differs from the scalar one (built with +simd128)');
+  assert.equal(S.backend(), 'scalar');
+  if (simdSupported) assert.equal(V.backend(), 'simd128');
+  // The environment variable forces the scalar build in a fresh process;
+  // without it Node 20 gets SIMD128.
+  const index = fileURLToPath(new URL('../index.js', import.meta.url));
+  const probe = `import(${JSON.stringify(index)}).then(async (m) => { await m.init(); console.log(m.backend()); })`;
+  const run = (env) => spawnSync(process.execPath, ['-e', probe], { env: { ...process.env, ...env }, encoding: 'utf8' });
+  assert.equal(run({ TEXSPACE_BACKEND: 'scalar' }).stdout.trim(), 'scalar');
+  if (simdSupported) assert.equal(run({ TEXSPACE_BACKEND: '' }).stdout.trim(), 'simd128');
+  assert.match(run({ TEXSPACE_BACKEND: 'avx' }).stderr, /unknown backend "avx"/);
+});
+
+test('init({ backend }) after another build is loaded is refused, naming both', async () => {
+  await assert.rejects(S.init({ backend: 'simd128' }), /the scalar build is already loaded; init\(\{ backend: "simd128" \}\)/);
+  await S.init({ backend: 'scalar' });
+  await S.init();
+});
+
+test('scalar and SIMD128 builds: frames, status and lights bit for bit (soup and indexed, sizes around chunk boundaries)', { skip }, () => {
+  let n = 0;
+  for (const [si, t] of SIZES.entries()) {
+    for (const indexed of [false, true]) {
+      const { p, c, ix } = randomMesh(t, indexed, 1000 + 2 * si + indexed);
+      for (let k = 0; k < 2; k++) {
+        const rule = RULE_CHOICES[(si + k + (indexed ? 3 : 0)) % RULE_CHOICES.length];
+        const mode = k ? 'vector' : 'direction';
+        const depth = [1, 2.5, 0.3][(si + k) % 3];
+        const o = { rule, mode, depth };
+        const a = S.computeFrames(p, c, ix, o);
+        const b = V.computeFrames(p, c, ix, o);
+        sameBits(a.frames, b.frames, `T=${t} ${indexed ? 'indexed' : 'soup'} ${rule}/${mode}: frames`);
+        assert.deepEqual(a.status, b.status);
+        const nl = 1 + ((si + k) % 5);
+        const lights = new Float32Array(3 * nl).map((_, i) => [0.3, -0.7, 0.9, 0.1, 0.5][i % 5] * (1 + i));
+        const point = (si + k) % 2 === 1;
+        const la = S.transformLights(p, c, ix, lights, { ...o, point });
+        const lb = V.transformLights(p, c, ix, lights, { ...o, point });
+        sameBits(la.directions, lb.directions, `T=${t} ${indexed ? 'indexed' : 'soup'} ${rule}/${mode}, ${nl} ${point ? 'point' : 'directional'} lights`);
+        assert.deepEqual(la.status, lb.status);
+        n += t;
+      }
+    }
+  }
+  assert.ok(n > 50000);
+});
+
+test('scalar and SIMD128 builds: vertexFrames and the rescaler bit for bit', { skip }, () => {
+  for (const [si, t] of SIZES.entries()) {
+    for (const indexed of [false, true]) {
+      const { p, c, ix } = randomMesh(t, indexed, 2000 + 2 * si + indexed);
+      const o = { rule: RULE_CHOICES[si % RULE_CHOICES.length], depth: 1.5, triangles: si % 2 === 0 };
+      const a = S.vertexFrames(p, c, ix, o);
+      const b = V.vertexFrames(p, c, ix, o);
+      const what = `T=${t} ${indexed ? 'indexed' : 'soup'}`;
+      sameBits(a.frames, b.frames, `${what}: vertex frames`);
+      assert.deepEqual(a.vertexStatus, b.vertexStatus);
+      assert.deepEqual(a.remap, b.remap);
+      assert.deepEqual(a.indices, b.indices);
+      if (o.triangles) sameBits(a.triangleFrames, b.triangleFrames, `${what}: triangle frames`);
+      const ra = S.vertexRescaler(p, c, ix, a);
+      const rb = V.vertexRescaler(p, c, ix, b);
+      const rule = RULE_CHOICES[(si + 3) % RULE_CHOICES.length];
+      sameBits(ra.normalScales({ rule }), rb.normalScales({ rule }), `${what}: normal scales (${rule})`);
+      ra.dispose();
+      rb.dispose();
+    }
+  }
+});
