@@ -3,6 +3,8 @@ import { defineConfig } from 'vite';
 export default defineConfig({
   // The viewer's main.js awaits texspace's init() at the top level.
   build: { target: 'es2022', chunkSizeWarningLimit: 1500 },
+  // The frames worker (src/frames.worker.js) as an ES module, like the page.
+  worker: { format: 'es' },
   esbuild: { target: 'es2022' },
   optimizeDeps: { esbuildOptions: { target: 'es2022' } },
   server: {

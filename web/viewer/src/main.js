@@ -3,7 +3,7 @@
 
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
-import { init, computeFrames, vertexFrames, anisotropy, RULES, STATUS } from 'texspace';
+import { init, RULES, STATUS } from 'texspace';
 import { relightMaterial, setTexture } from './material.js';
 import { proceduralPtm, loadRelight, parsePtm } from './ptm.js';
 import { BUILT_IN, loadMesh, vase } from './meshes.js';
@@ -53,143 +53,164 @@ function ruleValue() {
   return state.rule === 'fixed' ? state.fixed : state.rule;
 }
 
-// ------------------------------------------------ frames → attributes
+// ------------------------------------------------ frames (in a worker)
 
-/**
- * Per-corner frame rows: \`F[r][3c..3c+3]\` = row r of corner c's frame
- * (corner c = 3t + k of triangle t). \`rows\` picks which rows to write.
- * Flat: the triangle's frame; smooth: the frame of output vertex
- * r.indices[c] (the core re-indexes: vertices split at mirror boundaries).
- */
-function framesPerCorner(mode, src, opts, F, rows) {
-  const pos = src.attributes.position.array;
-  const uv = src.attributes.uv.array;
-  const index = src.index ? src.index.array : null;
-  const n = index ? index.length : pos.length / 3;
-  let r;
-  let vf;
-  let vix = null;
-  const timings = {};
-  opts = { ...opts, timings };
-  const t0 = performance.now();
-  if (mode === 'smooth') {
-    r = vertexFrames(pos, uv, index, opts);
-    vf = r.frames;
-    vix = r.indices;
-    r = { frames: r.triangleFrames, status: r.status };
-  } else {
-    r = computeFrames(pos, uv, index, opts);
-    vf = r.frames;
-  }
-  timings.wasmCall = performance.now() - t0;
-  const t1 = performance.now();
-  for (const row of rows) {
-    const f = F[row];
-    for (let c = 0; c < n; c++) {
-      const o = 9 * (vix ? vix[c] : (c / 3) | 0) + 3 * row;
-      f[3 * c] = vf[o];
-      f[3 * c + 1] = vf[o + 1];
-      f[3 * c + 2] = vf[o + 2];
-    }
-  }
-  timings.corners = performance.now() - t1;
-  state.timings = timings;
-  return r;
+// The wasm frames and the render geometry's arrays are computed in
+// frames.worker.js and transferred here, so the page stays responsive
+// while a large mesh is rebuilt. One request is in flight at a time; a
+// control changed meanwhile is brought up to date when it returns.
+const worker = new Worker(new URL('./frames.worker.js', import.meta.url), { type: 'module' });
+const jobs = new Map();
+let jobSeq = 0;
+worker.onmessage = ({ data }) => {
+  const j = jobs.get(data.job);
+  jobs.delete(data.job);
+  if (data.error) j?.reject(new Error(data.error));
+  else j?.resolve(data);
+};
+worker.onerror = (e) => {
+  e.preventDefault?.();
+  for (const j of jobs.values()) j.reject(new Error(`the frames worker failed: ${e.message ?? e}`));
+  jobs.clear();
+};
+function ask(msg) {
+  const job = ++jobSeq;
+  return new Promise((resolve, reject) => {
+    jobs.set(job, { resolve, reject });
+    worker.postMessage({ ...msg, job });
+  });
 }
 
-/** Expand an indexed geometry to a soup and attach frame rows per corner (mode 'flat' or 'smooth'). */
-function buildRenderGeometry(mode) {
-  const src = state.source.geometry;
-  const pos = src.attributes.position.array;
-  const uv = src.attributes.uv.array;
-  const index = src.index ? src.index.array : null;
-  const opts = { rule: ruleValue(), depth: 2 ** state.depthLog2 };
-  const t0 = performance.now();
-  const tcount = index ? index.length / 3 : pos.length / 9;
-  const n = 3 * tcount;
-  const F = [new Float32Array(3 * n), new Float32Array(3 * n), new Float32Array(3 * n)];
-  const { frames: triFrames, status } = framesPerCorner(mode, src, opts, F, [0, 1, 2]);
-  state.frameMs = performance.now() - t0;
-  const P = new Float32Array(3 * n);
-  const U = new Float32Array(2 * n);
-  for (let c = 0; c < n; c++) {
-    const v = index ? index[c] : c;
-    P[3 * c] = pos[3 * v];
-    P[3 * c + 1] = pos[3 * v + 1];
-    P[3 * c + 2] = pos[3 * v + 2];
-    U[2 * c] = uv[2 * v];
-    U[2 * c + 1] = uv[2 * v + 1];
-  }
-  const g = new THREE.BufferGeometry();
-  g.setAttribute('position', new THREE.BufferAttribute(P, 3));
-  g.setAttribute('uv', new THREE.BufferAttribute(U, 2));
-  F.forEach((f, r) => g.setAttribute(`frame${r}`, new THREE.BufferAttribute(f, 3)));
-  g.computeBoundingSphere();
-  mesh.geometry.dispose();
-  mesh.geometry = g;
+let sourceSeq = 0;
+let workerSource = null; // the source the worker holds
 
-  // Summary for the panel.
-  const counts = {};
-  status.forEach((s) => (counts[s] = (counts[s] ?? 0) + 1));
-  let mirrored = 0;
-  for (let t = 0; t < tcount; t++) {
-    if (status[t] !== 0) continue;
-    const m = triFrames.subarray(9 * t, 9 * t + 9);
-    const det = m[0] * (m[4] * m[8] - m[5] * m[7]) - m[1] * (m[3] * m[8] - m[5] * m[6]) + m[2] * (m[3] * m[7] - m[4] * m[6]);
-    if (det < 0) mirrored++;
-  }
-  const an = anisotropy(triFrames).filter((_, t) => status[t] === 0).sort();
-  const median = an.length ? an[an.length >> 1] : 1;
-  const bad = Object.entries(counts).filter(([s]) => s !== '0').map(([s, c]) => `${c.toLocaleString()} ${statusWords(Number(s))}`).join(', ');
-  state.summary =
-    `${state.source.name}: ${tcount.toLocaleString()} triangles, ${(counts[0] ?? 0).toLocaleString()} ok` +
-    `${bad ? ` (${bad})` : ''}, ${mirrored} mirrored\n` +
-    `anisotropy median ${median.toFixed(2)}, max ${an.length ? an[an.length - 1].toFixed(2) : '–'}\n` +
-    `frames: ${state.frameMs.toFixed(1)} ms (wasm${mode === 'smooth' ? ', per triangle + per vertex' : ''})`;
-  built = { source: state.source, mode, rule: opts.rule, depth: opts.depth, allOk: (counts[0] ?? 0) === tcount };
-}
-
-/** What the attribute frames were built from: {source, mode, rule, depth}. */
+/** What the attribute frames were built from: {source, mode, rule, allOk}. */
 let built = null;
 
+/** The mode the attribute frames are wanted in (per pixel keeps what is built). */
+function attrMode() {
+  return state.mode === 'pixel' ? (built && built.source === state.source ? built.mode : 'flat') : state.mode;
+}
+
 /**
- * Bring the frames up to date with the least work: a new mesh or a change
- * between flat and smooth rebuilds; a new rule recomputes the frames and
- * writes only the third row ((b/a)·n̂: rows 0 and 1 do not depend on the
- * rule); a new depth multiplies the third row by the ratio; per-pixel
- * frames need no CPU frames (the attributes stay as they are and are
- * brought up to date when an attribute mode comes back).
+ * Flat frames of a mesh without degenerate triangles: the shader takes b/a
+ * from rows 0 and 1 for every rule but isotropic (which needs the
+ * triangle's edges); row 2's direction is all it uses of the attribute.
  */
-function syncFrames() {
-  const attrMode = state.mode === 'pixel' ? (built && built.source === state.source ? built.mode : 'flat') : state.mode;
-  const depth = 2 ** state.depthLog2;
-  if (!built || built.source !== state.source || built.mode !== attrMode) {
-    buildRenderGeometry(attrMode);
-    state.shaderRule = state.mode === 'flat' && built.allOk && ruleValue() !== 'isotropic';
-    return 'rebuilt';
+function shaderRule() {
+  return state.mode === 'flat' && built?.mode === 'flat' && built.allOk && ruleValue() !== 'isotropic';
+}
+
+/**
+ * What the frames need, with the least work: a new mesh or a change
+ * between flat and smooth rebuilds them; a new rule recomputes only the
+ * third row ((b/a)·n̂: rows 0 and 1 do not depend on the rule; per vertex
+ * from the core's rescaler, without new fans); a depth change is a uniform
+ * (the attributes hold depth 1 and the shader multiplies row 2); per-pixel
+ * frames need no CPU frames (the attributes stay as they are and are
+ * brought up to date when an attribute mode comes back). Null: uniforms only.
+ */
+function planFrames() {
+  const mode = attrMode();
+  if (!built || built.source !== state.source || built.mode !== mode) return { what: 'rebuilt', mode };
+  if (state.mode === 'pixel' || shaderRule() || built.rule === ruleValue()) return null;
+  return { what: 'third row recomputed' };
+}
+
+function sourceMessage(src) {
+  if (workerSource === src) return { id: src.id };
+  const g = src.geometry;
+  // Copies (structured clone): the page keeps its geometry.
+  return { id: src.id, positions: g.attributes.position.array, uvs: g.attributes.uv.array, index: g.index ? g.index.array : null };
+}
+
+/** The panel's summary from the worker's counts. */
+function summaryText(src, s, mode, frameMs) {
+  const ok = s.counts[0] ?? 0;
+  const bad = Object.entries(s.counts).filter(([c]) => c !== '0').map(([c, n]) => `${n.toLocaleString()} ${statusWords(Number(c))}`).join(', ');
+  return (
+    `${src.name}: ${s.triangles.toLocaleString()} triangles, ${ok.toLocaleString()} ok` +
+    `${bad ? ` (${bad})` : ''}, ${s.mirrored} mirrored\n` +
+    `anisotropy median ${s.anMedian.toFixed(2)}, max ${s.anMax === null ? '–' : s.anMax.toFixed(2)}\n` +
+    `frames: ${frameMs.toFixed(1)} ms (wasm${mode === 'smooth' ? ', per vertex' : ''}, in a worker)`
+  );
+}
+
+function applyBuild(res, src, mode, rule) {
+  const g = new THREE.BufferGeometry();
+  g.setAttribute('position', new THREE.BufferAttribute(res.P, 3));
+  g.setAttribute('uv', new THREE.BufferAttribute(res.U, 2));
+  res.F.forEach((f, r) => g.setAttribute(`frame${r}`, new THREE.BufferAttribute(f, 3)));
+  if (res.index) g.setIndex(new THREE.BufferAttribute(res.index, 1));
+  g.boundingSphere = new THREE.Sphere(new THREE.Vector3(...res.sphere.center), res.sphere.radius);
+  mesh.geometry.dispose();
+  mesh.geometry = g;
+  state.frameMs = res.frameMs;
+  state.summary = summaryText(src, res.summary, mode, res.frameMs);
+  built = { source: src, mode, rule, allOk: (res.summary.counts[0] ?? 0) === res.summary.triangles };
+}
+
+function applyRow2(res, rule) {
+  const a = mesh.geometry.attributes.frame2;
+  a.array = res.F2;
+  a.needsUpdate = true;
+  built.rule = rule;
+}
+
+let inFlight = null;
+let dirty = false;
+let settleWaiters = [];
+
+/** Resolves when no frames are being computed and none are due. */
+function settled() {
+  return inFlight || dirty ? new Promise((r) => settleWaiters.push(r)) : Promise.resolve();
+}
+
+/** Ask the worker for what `plan` needs; apply it; go again if a control changed meanwhile. */
+async function runFrames(plan, t0) {
+  const src = state.source;
+  const rule = ruleValue();
+  const mode = plan.mode ?? built.mode;
+  let mainMs = 0;
+  let m = performance.now();
+  if (plan.what === 'rebuilt') {
+    inFlight = ask({ op: 'build', source: sourceMessage(src), mode, rule });
+    workerSource = src;
+  } else {
+    inFlight = ask({ op: 'rule', rule });
   }
-  // Flat frames of a mesh without degenerate triangles: the shader takes
-  // b/a from rows 0 and 1 for every rule but isotropic (which needs the
-  // triangle's edges); row 2's direction is all it uses of the attribute.
-  state.shaderRule = state.mode === 'flat' && built.allOk && ruleValue() !== 'isotropic';
-  if (state.mode === 'pixel' || state.shaderRule) return 'uniforms only';
-  const F = [0, 1, 2].map((r) => mesh.geometry.attributes[`frame${r}`]);
-  if (built.rule !== ruleValue()) {
-    framesPerCorner(built.mode, state.source.geometry, { rule: ruleValue(), depth }, F.map((a) => a.array), [2]);
-    built.rule = ruleValue();
-    built.depth = depth;
-    F[2].needsUpdate = true;
-    return 'third row recomputed';
+  mainMs += performance.now() - m;
+  try {
+    const res = await inFlight;
+    m = performance.now();
+    if (plan.what === 'rebuilt') applyBuild(res, src, mode, rule);
+    else applyRow2(res, rule);
+    updateUniforms();
+    mainMs += performance.now() - m;
+    state.lastChange = { what: plan.what, ms: performance.now() - t0, mainMs, timings: { worker: res.frameMs } };
+    showError(null);
+  } catch (e) {
+    if (plan.what === 'rebuilt' && src !== built?.source) {
+      // A mesh that cannot be computed: keep the previous one.
+      workerSource = null;
+      state.source = built?.source ?? null;
+      showError(e, 'mesh not loaded: ');
+    } else {
+      showError(e);
+    }
   }
-  if (built.depth !== depth) {
-    const f = F[2].array;
-    const k = depth / built.depth;
-    for (let i = 0; i < f.length; i++) f[i] *= k;
-    built.depth = depth;
-    F[2].needsUpdate = true;
-    return 'third row rescaled';
+  inFlight = null;
+  showInfo();
+  requestRender();
+  if (dirty) {
+    dirty = false;
+    refresh();
   }
-  return 'uniforms only';
+  if (!inFlight && !dirty) {
+    const w = settleWaiters;
+    settleWaiters = [];
+    w.forEach((f) => f());
+  }
 }
 
 /** A status code (SPEC §6, texspace's STATUS flags) in words, for the panel. */
@@ -205,7 +226,7 @@ function statusWords(code) {
 function updateUniforms() {
   const u = material.uniforms;
   u.uFrameMode.value = state.mode === 'pixel' ? 1 : 0;
-  u.uShaderRule.value = !!state.shaderRule;
+  u.uShaderRule.value = shaderRule();
   u.uRule.value = state.rule === 'fixed' ? 7 : RULES.indexOf(state.rule);
   u.uFixed.value = state.fixed;
   u.uDepth.value = 2 ** state.depthLog2;
@@ -354,16 +375,28 @@ function showError(e, what = '') {
   if (e) console.warn(e);
 }
 
+function showInfo() {
+  const l = state.lastChange;
+  $('info').textContent = `${state.summary}\ntexture: ${texture?.label ?? '–'}` + (l ? `\nlast change: ${l.what}, ${l.ms.toFixed(0)} ms (main thread ${l.mainMs.toFixed(0)} ms)` : '');
+}
+
+/** Bring frames and uniforms up to date with the state (frames asynchronously, in the worker). */
 function refresh() {
-  try {
-    const t0 = performance.now();
-    const what = syncFrames();
-    updateUniforms();
-    state.lastChange = { what, ms: performance.now() - t0, timings: state.timings };
-    $('info').textContent = `${state.summary}\ntexture: ${texture?.label ?? '–'}\nlast change: ${what}, ${state.lastChange.ms.toFixed(0)} ms`;
+  const t0 = performance.now();
+  updateUniforms();
+  if (!state.source) return requestRender();
+  if (inFlight) {
+    dirty = true;
+    return requestRender();
+  }
+  const plan = planFrames();
+  if (plan) {
+    runFrames(plan, t0);
+  } else {
+    const ms = performance.now() - t0;
+    state.lastChange = { what: 'uniforms only', ms, mainMs: ms };
+    showInfo();
     showError(null);
-  } catch (e) {
-    showError(e);
   }
   requestRender();
 }
@@ -375,7 +408,7 @@ const vaseSize = /^(\d{1,4})x(\d{1,4})$/.exec(params.get('vase') ?? '');
 function useScene(name) {
   state.scene = name;
   const g = name === 'vase' && vaseSize ? vase(Number(vaseSize[1]), Number(vaseSize[2])) : BUILT_IN[name](texture);
-  state.source = { geometry: g, name: `built-in ${name}` };
+  state.source = { geometry: g, name: `built-in ${name}`, id: ++sourceSeq };
   $('scene').value = name;
   setCamera(name);
   refresh();
@@ -384,11 +417,14 @@ function useScene(name) {
 async function useMeshFiles(files) {
   try {
     const { geometry, name } = await loadMesh(files);
-    state.source = { geometry, name };
+    const src = { geometry, name, id: ++sourceSeq };
+    state.source = src;
     state.scene = 'file';
-    state.meshLoads++;
     setCamera('file');
     refresh();
+    await settled();
+    // Counted once its frames are on screen (an error says why otherwise).
+    if (built?.source === src) state.meshLoads++;
   } catch (e) {
     showError(e, 'mesh not loaded: ');
   }
@@ -491,9 +527,12 @@ window.texspaceViewer = {
     if (o.overlay !== undefined) state.overlay = o.overlay;
     if (o.light) setLightXY(o.light[0], o.light[1]);
     refresh();
+    await settled();
     await nextFrame();
     return this.state();
   },
+  /** Resolves when the frames are up to date with the controls (the worker is idle). */
+  settled,
   state() {
     return { mode: state.mode, rule: state.rule, depth: 2 ** state.depthLog2, overlay: state.overlay, fill: state.fill, light: state.light.toArray(), summary: state.summary, frames: frameCount, error: $('error').textContent, texture: texture?.label ?? '', lastChange: state.lastChange, textureLoads: state.textureLoads, meshLoads: state.meshLoads, scene: state.scene };
   },
@@ -505,8 +544,9 @@ window.texspaceViewer = {
     const gl = renderer.getContext();
     return [((v.x + 1) / 2) * gl.drawingBufferWidth, ((v.y + 1) / 2) * gl.drawingBufferHeight];
   },
-  /** Render and read the canvas back: {width, height, data (base64 RGBA, bottom row first)}. */
-  readPixels() {
+  /** Once the frames are up to date, render and read the canvas back: {width, height, data (base64 RGBA, bottom row first)}. */
+  async readPixels() {
+    await settled();
     renderNow();
     const gl = renderer.getContext();
     const w = gl.drawingBufferWidth;
@@ -528,5 +568,7 @@ setTexture(material, texture);
 useScene(params.get('scene') in BUILT_IN ? params.get('scene') : 'vase');
 if (params.get('light')) setLightXY(...params.get('light').split(',').map(Number));
 if (params.get('ptm')) loadRelight(params.get('ptm')).then(useTextureObject, (e) => showError(e, 'texture not loaded: '));
-if (params.get('mesh')) loadMesh(params.get('mesh')).then(({ geometry, name }) => ((state.source = { geometry, name }), (state.scene = 'file'), setCamera('file'), refresh()), (e) => showError(e, 'mesh not loaded: '));
-nextFrame().then(() => (document.body.dataset.ready = '1'));
+if (params.get('mesh')) loadMesh(params.get('mesh')).then(({ geometry, name }) => ((state.source = { geometry, name, id: ++sourceSeq }), (state.scene = 'file'), setCamera('file'), refresh()), (e) => showError(e, 'mesh not loaded: '));
+settled()
+  .then(nextFrame)
+  .then(() => (document.body.dataset.ready = '1'));

@@ -130,6 +130,9 @@ void main() {
       float r = dot(vF0, vF1);
       float area = length(cross(vF0, vF1));
       if (nl > 0.0) f.row2 = (vF2 / nl) * texspaceNormalScale(h, x, r, area, uRule, uFixed) * uDepth;
+    } else {
+      // The attributes hold row 2 at depth 1: a depth change is this uniform.
+      f.row2 = vF2 * uDepth;
     }
   }
   vec3 L = texspaceLight(f, uLight);

@@ -135,7 +135,8 @@ test('the anisotropy overlay, the rule and the depth change the vase; flat diffe
 });
 
 test('rule, depth and frame-mode changes update only what changed, and equal a full rebuild (panel controls)', { skip }, async (t) => {
-  const last = async () => (await page.evaluate(() => window.texspaceViewer.state())).lastChange;
+  // The frames come from a worker: the last change once it has been applied.
+  const last = () => page.evaluate(async () => (await window.texspaceViewer.settled(), window.texspaceViewer.state().lastChange));
   const rebuild = async () => {
     // Choosing the scene again makes a new mesh: everything is rebuilt.
     await page.selectOption('#scene', 'quad');
@@ -161,7 +162,8 @@ test('rule, depth and frame-mode changes update only what changed, and equal a f
     // Depth 2^0.5 with the keyboard (10 steps of 0.05 in log2).
     await page.focus('#depth');
     for (let i = 0; i < 10; i++) await page.keyboard.press('ArrowRight');
-    assert.equal((await last()).what, mode === 'flat' ? 'uniforms only' : 'third row rescaled', `${mode}: depth`);
+    // Depth: a uniform for every mode (the attributes hold row 2 at depth 1).
+    assert.equal((await last()).what, 'uniforms only', `${mode}: depth`);
     assert.ok(Math.abs((await page.evaluate(() => window.texspaceViewer.state())).depth - Math.SQRT2) < 1e-9);
     same(await pixels(), await rebuild(), `${mode}, depth √2`);
     // Per pixel and back: no CPU frames at all.
