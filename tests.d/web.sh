@@ -35,7 +35,12 @@ if [ -z "${CHROMIUM:-}" ] && ! command -v chromium >/dev/null; then
   fi
 fi
 
-echo "== web/texspace: npm ci, npm test (wasm build, Rust vectors, node --test) =="
+echo "== crates/texspace-wasm: cargo test (the flat API, the core-side checks, the per-vertex scale table) =="
+# Not a workspace member (cargo test --workspace never sees it); natively,
+# in the debug profile.
+cargo test --quiet --locked --lib --manifest-path crates/texspace-wasm/Cargo.toml
+
+echo "== web/texspace: npm ci, npm test (both wasm builds, Rust vectors, node --test) =="
 (cd web/texspace && npm ci --no-audit --no-fund && npm test)
 
 echo "== web/consumer: a scratch app using the package (strict tsc with @types/three, vite build: current Vite and Vite 5) =="

@@ -147,14 +147,13 @@ export interface VertexRescaler {
   readonly vertices: number;
   /** b/a (depth included) of each output vertex under `opts` (rule, depth); row 2 of vertex frame v is scales[v]·n̂_v. */
   normalScales(opts?: FrameOptions, out?: Float32Array): Float32Array;
-  /** Free the mesh's copy in wasm memory. */
-  dispose(): void;
 }
 
 /**
  * For rule and depth controls on per-vertex frames: the b/a of each output
- * vertex of `vf` (vertexFrames of the same mesh) under other options,
- * without building the fans again.
+ * vertex of `vf` (vertexFrames of the same mesh) under any rule and depth,
+ * without building the fans again (one core call makes a table of every
+ * rule; each normalScales() is one pass over the output vertices).
  */
 export function vertexRescaler(positions: Float32Array, uvs: Float32Array, indices: IndexArray | null | undefined, vf: Pick<VertexFramesResult, 'indices' | 'vertices'>): VertexRescaler;
 

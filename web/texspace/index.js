@@ -463,54 +463,41 @@ export function vertexFrames(positions, uvs, indices, opts) {
 }
 
 /**
- * For a rule or depth control on per-vertex frames: the b/a of each output
- * vertex of \`vertexFrames(positions, uvs, indices, …)\` (its result
- * \`vf\`) under other options, without building the fans again — one pass
- * of the core's per-triangle kernel and a weighted sum per corner (the
- * fans, weights and normals do not depend on the rule). The third row of
- * vertex frame v is then \`scales[v]·n̂_v\`. The mesh is copied into wasm
- * memory once and kept there until \`dispose()\`.
- * @returns {{vertices: number, normalScales(opts?: object, out?: Float32Array): Float32Array, dispose(): void}}
+ * For rule and depth controls on per-vertex frames: the b/a of each output
+ * vertex of \`vf\` (\`vertexFrames\` of the same mesh) under any rule and
+ * depth, without building the fans again. One call of the core fills a
+ * table of every rule's per-vertex b/a (its kernel per triangle, the
+ * angle-weighted sums the per-vertex driver forms, crates/texspace-wasm
+ * rescale.rs); \`normalScales(opts)\` then reads a column and applies the
+ * depth: one pass over the output vertices. Row 2 of vertex frame v under
+ * those options is \`scales[v]·n̂_v\`.
+ * @returns {{vertices: number, normalScales(opts?: object, out?: Float32Array): Float32Array}}
  */
 export function vertexRescaler(positions, uvs, indices, vf) {
   const fn = 'vertexRescaler';
   const { v, ix, kind, t } = checkMesh(fn, positions, uvs, indices);
-  if (!vf || !(vf.indices instanceof Uint32Array) || vf.indices.length !== 3 * t || !Number.isInteger(vf.vertices)) {
+  if (!vf || !(vf.indices instanceof Uint32Array) || vf.indices.length !== 3 * t || !Number.isInteger(vf.vertices) || vf.vertices < 0) {
     throw new TypeError(`${fn}: vf must be the vertexFrames result of this mesh (indices of ${3 * t} output vertex numbers)`);
   }
-  const W = core();
-  const specs = [...meshSpecs(positions, uvs, ix), { bytes: vf.indices.byteLength, input: vf.indices }, { bytes: 24 * t }, { bytes: 4 * vf.vertices }];
-  const ptrs = [];
-  const free = () => {
-    ptrs.forEach((p, i) => W.ts_free(p, specs[i].bytes));
-    ptrs.length = 0;
-  };
-  try {
-    for (const s of specs) {
-      const p = W.ts_alloc(s.bytes);
-      if (p === 0) throw new RangeError(`${fn}: out of WebAssembly memory (${s.bytes.toLocaleString()} bytes more needed)`);
-      ptrs.push(p);
-    }
-    const buf = W.memory.buffer;
-    specs.forEach((s, i) => s.input && new s.input.constructor(buf, ptrs[i], s.input.length).set(s.input));
-    const [pp, pu, pi, , pw] = ptrs;
-    if (W.ts_corner_weights(pp, pu, v, pi, ix ? ix.length : 0, kind, pw) !== 0) throw new RangeError(`${fn}: ${wasmError()}`);
-  } catch (e) {
-    free();
-    throw e;
-  }
+  const n = vf.vertices;
+  const COLUMNS = RULES.length + 1; // the named rules, then fixed 1
+  const table = withBuffers(fn, [...meshSpecs(positions, uvs, ix), { bytes: vf.indices.byteLength, input: vf.indices }, { bytes: 4 * COLUMNS * n }], ([pp, pu, pi, pv, po]) => {
+    const rc = W.ts_vertex_scale_table(pp, pu, v, pi, ix ? ix.length : 0, kind, pv, n, po);
+    if (rc !== 0) throw new RangeError(`${fn}: ${wasmError()}`);
+    return new Float32Array(W.memory.buffer, po, COLUMNS * n).slice();
+  });
   return {
-    vertices: vf.vertices,
+    vertices: n,
     normalScales(opts, out) {
-      if (!ptrs.length) throw new Error(`${fn}: normalScales after dispose()`);
       const o = parseOptions(fn, opts);
-      if (out !== undefined && !(out instanceof Float32Array && out.length === vf.vertices)) throw new TypeError(`${fn}: out must be a Float32Array of ${vf.vertices}`);
-      const [pp, pu, pi, pv, pw, po] = ptrs;
-      const rc = W.ts_vertex_normal_scales(pp, pu, v, pi, ix ? ix.length : 0, kind, o.ruleCode, o.ruleK, o.depth, pv, pw, vf.vertices, po);
-      if (rc !== 0) throw new RangeError(`${fn}: ${wasmError()}`);
-      return copyOut(new Float32Array(W.memory.buffer, po, vf.vertices), out);
+      if (out !== undefined && !(out instanceof Float32Array && out.length === n)) throw new TypeError(`${fn}: out must be a Float32Array of ${n}`);
+      const r = out ?? new Float32Array(n);
+      const col = table.subarray((o.ruleCode === 7 ? RULES.length : o.ruleCode) * n, (o.ruleCode === 7 ? RULES.length + 1 : o.ruleCode + 1) * n);
+      const k = o.ruleCode === 7 ? o.ruleK * o.depth : o.depth;
+      // 0: a vertex without OK triangles, b/a 1 for every rule and depth (as the core).
+      for (let i = 0; i < n; i++) r[i] = col[i] === 0 ? 1 : k === 1 ? col[i] : col[i] * k;
+      return r;
     },
-    dispose: free,
   };
 }
 

@@ -30,7 +30,7 @@ use std::sync::Mutex;
 use texspace::{batch, BatchOptions, FrameOptions, Lights, MeshView, Mode, NormalScale, Status, Summary, VertexFrames};
 
 mod rescale;
-pub use rescale::{corner_weights, vertex_normal_scales};
+pub use rescale::{vertex_scale_table, COLUMNS as SCALE_COLUMNS};
 
 /// Rule codes of the ABI, in the order of SPEC §4's table; [`RULE_FIXED`]
 /// takes its value from the `rule_k` argument.
@@ -557,56 +557,29 @@ pub extern "C" fn ts_vertex_release() {
     *VERTEX.lock().unwrap_or_else(|p| p.into_inner()) = None;
 }
 
-/// [`corner_weights`] over linear memory: `out` holds `3T` f64.
-///
-/// # Safety
-/// Every pointer must be valid for the lengths given.
-#[no_mangle]
-pub unsafe extern "C" fn ts_corner_weights(
-    positions: *const f32,
-    uvs: *const f32,
-    vertices: usize,
-    index_ptr: *const u8,
-    index_len: usize,
-    index_kind: u32,
-    out: *mut f64,
-) -> i32 {
-    let t = triangle_count(vertices, index_len, index_kind);
-    code(indices(index_ptr, index_len, index_kind).and_then(|ix| {
-        let m = Mesh::new(slice(positions, 3 * vertices), slice(uvs, 2 * vertices), ix)?;
-        corner_weights(&m, slice_mut(out, 3 * t))
-    }))
-}
-
-/// [`vertex_normal_scales`] over linear memory: mesh and rule arguments as
+/// [`vertex_scale_table`] over linear memory: mesh arguments as
 /// [`ts_frames`], then the output indices of a [`ts_vertex_frames`] result
-/// (`3T` u32), the corner weights of [`ts_corner_weights`] (`3T` f64), and
-/// `out` of `nverts` floats.
+/// (`3T` u32) and `out` of `8·nverts` floats.
 ///
 /// # Safety
 /// Every pointer must be valid for the lengths given.
 #[no_mangle]
 #[allow(clippy::too_many_arguments)]
-pub unsafe extern "C" fn ts_vertex_normal_scales(
+pub unsafe extern "C" fn ts_vertex_scale_table(
     positions: *const f32,
     uvs: *const f32,
     vertices: usize,
     index_ptr: *const u8,
     index_len: usize,
     index_kind: u32,
-    rule: u32,
-    rule_k: f64,
-    depth: f64,
     vertex_indices: *const u32,
-    weights: *const f64,
     nverts: usize,
     out: *mut f32,
 ) -> i32 {
     let t = triangle_count(vertices, index_len, index_kind);
     code(indices(index_ptr, index_len, index_kind).and_then(|ix| {
         let m = Mesh::new(slice(positions, 3 * vertices), slice(uvs, 2 * vertices), ix)?;
-        let o = options(rule, rule_k, depth, 0)?;
-        vertex_normal_scales(&m, o, slice(vertex_indices, 3 * t), slice(weights, 3 * t), slice_mut(out, nverts))
+        vertex_scale_table(&m, slice(vertex_indices, 3 * t), slice_mut(out, SCALE_COLUMNS * nverts))
     }))
 }
 

@@ -102,59 +102,60 @@ fn vertex_frames_with_and_without_triangle_output_agree() {
 }
 
 #[test]
-fn vertex_normal_scales_equal_vertex_frames_at_the_new_rule() {
+fn the_scale_table_equals_vertex_frames_at_each_rule() {
     let (p, c, ix) = grid(31);
-    let t = ix.len() / 3;
     let built = vertex_frames(&p, &c, Indices::U32(&ix), options(6, 0.0, 1.0, 0).unwrap(), None).unwrap();
     let n = built.frames.len();
     let flat: Vec<u32> = built.frames.indices.iter().flatten().copied().collect();
     let m = Mesh::new(&p, &c, Indices::U32(&ix)).unwrap();
-    let mut w = vec![0.0f64; 3 * t];
-    corner_weights(&m, &mut w).unwrap();
-    let mut worst = 0.0f64;
+    let mut table = vec![0.0f32; SCALE_COLUMNS * n];
+    vertex_scale_table(&m, &flat, &mut table).unwrap();
     let mut spread = (f32::MAX, 0.0f32);
-    for (rule, k, depth) in [(0, 0.0, 1.0), (1, 0.0, 1.0), (2, 0.0, 2.0), (3, 0.0, 1.0), (4, 0.0, 0.5), (5, 0.0, 1.0), (6, 0.0, 3.0), (7, 0.8, 1.0)] {
-        let o = options(rule, k, depth, 0).unwrap();
-        let mut ba = vec![0.0f32; n];
-        vertex_normal_scales(&m, o, &flat, &w, &mut ba).unwrap();
-        let fresh = vertex_frames(&p, &c, Indices::U32(&ix), o, None).unwrap();
+    let mut worst = 0.0f32;
+    for col in 0..SCALE_COLUMNS {
+        let rule = if col < 7 { col as u32 } else { RULE_FIXED };
+        let fresh = vertex_frames(&p, &c, Indices::U32(&ix), options(rule, 1.0, 1.0, 0).unwrap(), None).unwrap();
         assert_eq!(fresh.frames.indices, built.frames.indices, "the fans do not depend on the rule");
         for v in 0..n {
             let want = fresh.frames.normal_scale[v];
-            worst = worst.max(((ba[v] - want) / want).abs() as f64);
+            let got = table[col * n + v];
+            // 0 marks a vertex without OK triangles (b/a 1 for every rule).
+            let got = if got == 0.0 { 1.0 } else { got };
+            // The same sums in the same order as the core today (bit for bit);
+            // f32 rounding is what a different accumulation may change.
+            worst = worst.max(((got - want) / want).abs());
             spread = (spread.0.min(want), spread.1.max(want));
         }
     }
-    assert!(worst < 1e-6, "relative difference {worst:e}");
+    assert!(worst < 1e-5, "relative difference {worst:e}");
     assert!(spread.1 > 1.5 * spread.0, "b/a varies over the mesh and the rules: {spread:?}");
-    // A wrong weighting (plain mean) would not pass.
-    let mut plain = vec![(0.0f64, 0.0f64); n];
-    let mut f = vec![0.0f32; 9 * t];
-    let mut s = vec![0u8; t];
+    // A plain (unweighted) mean is further off than that, so the comparison can fail.
+    let upper = vertex_frames(&p, &c, Indices::U32(&ix), options(2, 0.0, 1.0, 0).unwrap(), None).unwrap();
+    let t = ix.len() / 3;
+    let (mut f, mut s) = (vec![0.0f32; 9 * t], vec![0u8; t]);
     frames(&p, &c, Indices::U32(&ix), options(2, 0.0, 1.0, 0).unwrap(), &mut f, &mut s).unwrap();
+    let mut plain = vec![(0.0f64, 0.0f64); n];
     for (ci, &v) in flat.iter().enumerate() {
-        let tri = ci / 3;
-        if s[tri] == 0 {
-            let r = &f[9 * tri + 6..9 * tri + 9];
-            plain[v as usize].0 += (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt() as f64;
+        if s[ci / 3] == 0 {
+            let r = &f[9 * (ci / 3) + 6..9 * (ci / 3) + 9];
+            plain[v as usize].0 += ((r[0] * r[0] + r[1] * r[1] + r[2] * r[2]) as f64).sqrt();
             plain[v as usize].1 += 1.0;
         }
     }
-    let fresh = vertex_frames(&p, &c, Indices::U32(&ix), options(2, 0.0, 1.0, 0).unwrap(), None).unwrap();
-    let off = (0..n).map(|v| ((plain[v].0 / plain[v].1.max(1.0)) as f32 - fresh.frames.normal_scale[v]).abs() / fresh.frames.normal_scale[v]).fold(0.0f32, f32::max);
-    assert!(off > 1e-4, "the plain mean differs ({off:e}), so the comparison can fail");
+    let off = (0..n).map(|v| ((plain[v].0 / plain[v].1.max(1.0)) as f32 - upper.frames.normal_scale[v]).abs() / upper.frames.normal_scale[v]).fold(0.0f32, f32::max);
+    assert!(off > 1e-3, "the plain mean differs by {off:e}");
+    assert!(table.iter().any(|&x| x == 0.0) || built.frames.status.iter().all(|s| s.0 & 2 == 0), "a fallback vertex is marked");
 }
 
 #[test]
-fn vertex_normal_scales_check_their_arguments() {
+fn the_scale_table_checks_its_arguments() {
     let (p, c, ix) = grid(3);
     let t = ix.len() / 3;
     let m = Mesh::new(&p, &c, Indices::U32(&ix)).unwrap();
-    let w = vec![1.0f64; 3 * t];
-    let mut out = vec![0.0f32; 4];
+    let mut out = vec![0.0f32; SCALE_COLUMNS * 4];
     let vi = vec![5u32; 3 * t];
-    let e = vertex_normal_scales(&m, FrameOptions::default(), &vi, &w, &mut out).unwrap_err();
+    let e = vertex_scale_table(&m, &vi, &mut out).unwrap_err();
     assert!(e.contains("output vertex index 5 of corner 0 is out of range (there are 4 output vertices)"), "{e}");
-    let e = vertex_normal_scales(&m, FrameOptions::default(), &vi[1..], &w, &mut out).unwrap_err();
+    let e = vertex_scale_table(&m, &vi[1..], &mut out).unwrap_err();
     assert!(e.contains("need"), "{e}");
 }

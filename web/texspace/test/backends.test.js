@@ -144,10 +144,7 @@ test('scalar and SIMD128 builds: vertexFrames and the rescaler bit for bit', { s
       if (o.triangles) sameBits(a.triangleFrames, b.triangleFrames, `${what}: triangle frames`);
       const ra = S.vertexRescaler(p, c, ix, a);
       const rb = V.vertexRescaler(p, c, ix, b);
-      const rule = RULE_CHOICES[(si + 3) % RULE_CHOICES.length];
-      sameBits(ra.normalScales({ rule }), rb.normalScales({ rule }), `${what}: normal scales (${rule})`);
-      ra.dispose();
-      rb.dispose();
+      for (const rule of RULE_CHOICES) sameBits(ra.normalScales({ rule, depth: 1.5 }), rb.normalScales({ rule, depth: 1.5 }), `${what}: normal scales (${rule})`);
     }
   }
 });

@@ -320,7 +320,5 @@ test('vertexRescaler: per-vertex b/a under a new rule equals vertexFrames at tha
   }
   assert.ok(worst < 1e-6, `relative difference ${worst}`);
   assert.ok(change > 0.1, `the rules give different b/a (${change})`);
-  r.dispose();
-  assert.throws(() => r.normalScales({ rule: 'upper' }), /after dispose/);
   assert.throws(() => vertexRescaler(p, c, ix, { indices: new Uint32Array(3), vertices: 1 }), /must be the vertexFrames result of this mesh/);
 });

@@ -10,10 +10,11 @@
 //     Answer: {P, U, F: [row0, row1, row2], index, sphere, summary, frameMs}.
 //   {op: 'rule', rule}
 //     The third row under another rule for what was built last (rows 0 and
-//     1 and the normals do not depend on the rule). Smooth: the core's
-//     per-vertex b/a from texspace's vertexRescaler (no new fans) times the
-//     vertex normal; flat: the core's per-triangle frames again (only
-//     row 2 kept). Answer: {F2, frameMs}.
+//     1 and the normals do not depend on the rule). Smooth: the per-vertex
+//     b/a from texspace's vertexRescaler (its table of every rule, made
+//     once per build while the page is idle; no new fans) times the vertex
+//     normal, one pass over the vertices; flat: the core's per-triangle
+//     frames again (only row 2 kept). Answer: {F2, frameMs}.
 // Every third row is built with depth 1: the depth is a shader uniform.
 
 import { init, computeFrames, vertexFrames, vertexRescaler, anisotropy } from 'texspace';
@@ -23,7 +24,6 @@ let src = null; // {id, positions, uvs, index}
 let built = null; // {mode, normals (smooth: unit n̂ per output vertex), vf, rescaler}
 
 function dropBuilt() {
-  built?.rescaler?.dispose();
   built = null;
 }
 

@@ -533,6 +533,8 @@ window.texspaceViewer = {
   },
   /** Resolves when the frames are up to date with the controls (the worker is idle). */
   settled,
+  /** Whether frames are being computed (in the worker) or due. */
+  busy: () => !!inFlight || dirty,
   state() {
     return { mode: state.mode, rule: state.rule, depth: 2 ** state.depthLog2, overlay: state.overlay, fill: state.fill, light: state.light.toArray(), summary: state.summary, frames: frameCount, error: $('error').textContent, texture: texture?.label ?? '', lastChange: state.lastChange, textureLoads: state.textureLoads, meshLoads: state.meshLoads, scene: state.scene };
   },

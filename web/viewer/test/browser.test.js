@@ -192,6 +192,33 @@ test('rule, depth and frame-mode changes update only what changed, and equal a f
   await page.selectOption('#mode', 'smooth');
 });
 
+test('frames are computed off the main thread, and a control changed meanwhile is applied when they return', { skip }, async () => {
+  await page.selectOption('#mode', 'smooth');
+  const r = await page.evaluate(async () => {
+    const v = window.texspaceViewer;
+    const change = (id, value) => {
+      const el = document.getElementById(id);
+      el.value = value;
+      el.dispatchEvent(new Event('change'));
+    };
+    change('scene', 'quad');
+    // The change handler has returned: frames computed on this thread would be done by now.
+    const busyAfterScene = v.busy();
+    change('mode', 'flat');
+    const busyAfterMode = v.busy();
+    await v.settled();
+    return { busyAfterScene, busyAfterMode, busyAfter: v.busy(), last: v.state().lastChange, summary: v.state().summary };
+  });
+  assert.equal(r.busyAfterScene, true, 'the rebuild runs in the worker');
+  assert.equal(r.busyAfterMode, true);
+  assert.equal(r.busyAfter, false);
+  assert.equal(r.last.what, 'rebuilt');
+  assert.match(r.summary, /built-in quad: 2 triangles/);
+  assert.doesNotMatch(r.summary, /per vertex/, 'the mode chosen while the worker was busy is the one built');
+  await page.selectOption('#scene', 'vase');
+  await page.selectOption('#mode', 'smooth');
+});
+
 test('WGSL: texspaceFrameFromDerivatives equals the wasm frames (WebGPU compute)', { skip }, async (t) => {
   const hasGpu = await page.evaluate(async () => !!(navigator.gpu && (await navigator.gpu.requestAdapter())));
   if (!hasGpu) {

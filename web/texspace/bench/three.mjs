@@ -1,0 +1,65 @@
+// computeFrames and vertexFrames against three.js's
+// BufferGeometry.computeTangents() on one mesh in one Node process: a
+// three.js SphereGeometry (indexed, position + normal + uv; 1000×1000
+// segments: 1,998,000 triangles), both builds of the core (scalar and
+// SIMD128, two instances of index.js), rounds alternating between the
+// contenders, medians of the rounds after one warm-up, with each call's
+// time split (the functions' own `timings`: validate = the JavaScript
+// argument checks; the core's checks are inside `core`).
+//
+//   npm run build && node bench/three.mjs [SEGMENTS] [ROUNDS]
+import { SphereGeometry } from 'three';
+
+const seg = Number(process.argv[2] ?? 1000);
+const rounds = Number(process.argv[3] ?? 5);
+const g = new SphereGeometry(1, seg, seg);
+const positions = g.attributes.position.array;
+const uvs = g.attributes.uv.array;
+const indices = g.index.array;
+const T = indices.length / 3;
+console.log(`three.js SphereGeometry(1, ${seg}, ${seg}): ${T.toLocaleString()} triangles, ${(positions.length / 3).toLocaleString()} vertices (${indices.constructor.name}); node ${process.version}`);
+
+const S = await import('../index.js?backend=scalar');
+const V = await import('../index.js?backend=simd128');
+await S.init({ backend: 'scalar' });
+await V.init({ backend: 'simd128' });
+
+const frames = new Float32Array(9 * T);
+const status = new Uint8Array(T);
+const contenders = {
+  'three.js computeTangents()': () => {
+    g.computeTangents();
+  },
+};
+for (const [name, m] of [
+  ['scalar', S],
+  ['simd128', V],
+]) {
+  contenders[`computeFrames ${name}`] = (timings) => m.computeFrames(positions, uvs, indices, { timings });
+  contenders[`computeFrames ${name}, out: arrays`] = (timings) => m.computeFrames(positions, uvs, indices, { timings, out: { frames, status } });
+  contenders[`vertexFrames ${name}`] = (timings) => m.vertexFrames(positions, uvs, indices, { timings });
+}
+
+const runs = Object.fromEntries(Object.keys(contenders).map((k) => [k, []]));
+for (let r = 0; r <= rounds; r++) {
+  for (const [name, f] of Object.entries(contenders)) {
+    const timings = {};
+    const t0 = performance.now();
+    f(timings);
+    timings.total = performance.now() - t0;
+    if (r > 0) runs[name].push(timings);
+  }
+}
+const med = (list, k) => {
+  const a = list.map((x) => x[k] ?? 0).sort((x, y) => x - y);
+  return a[a.length >> 1];
+};
+const three = med(runs['three.js computeTangents()'], 'total');
+console.log(`median of ${rounds} rounds (after one warm-up), ns per triangle; ratio = three.js time / this time`);
+for (const [name, list] of Object.entries(runs)) {
+  const total = med(list, 'total');
+  const ns = (ms) => ((ms * 1e6) / T).toFixed(1);
+  const parts = name.startsWith('three') ? '' : ` = validate ${ns(med(list, 'validate'))} + copy in ${ns(med(list, 'copyIn'))} + core ${ns(med(list, 'core'))} + copy out ${ns(med(list, 'copyOut'))}`;
+  const spread = list.map((x) => ns(x.total)).join(', ');
+  console.log(`${name}: ${ns(total)} ns${parts}  (${(three / total).toFixed(1)}×; rounds ${spread})`);
+}
