@@ -72,9 +72,9 @@ pub fn vertex_scale_table(mesh: &Mesh, vertex_indices: &[u32], out: &mut [f32]) 
         r[..7].copy_from_slice(&crate::RULES);
         r
     };
-    // Σ w and Σ w·(b/a) per rule and output vertex.
-    let mut w = vec![0.0f64; COLUMNS * n];
-    let mut wba = vec![0.0f64; COLUMNS * n];
+    // Σ w and Σ w·(b/a) per output vertex and rule, vertex-major (one
+    // vertex's sums share cache lines).
+    let mut acc = vec![[0.0f64; 2 * COLUMNS]; n];
     for tri in 0..t {
         let (p, c) = view.triangle(tri).map_err(|e| e.to_string())?;
         let h = kernel::hrows(&p, &c);
@@ -85,27 +85,37 @@ pub fn vertex_scale_table(mesh: &Mesh, vertex_indices: &[u32], out: &mut [f32]) 
         if g.positions || g.uvs {
             continue;
         }
+        // kernel::direction_matrix's rows 0 and 1 do not depend on the rule.
+        let rows01 = kernel::direction_matrix(&h, 1.0f32);
+        let finite01 = rows01[..2].iter().flatten().all(|x| x.is_finite());
         let pf = p.map(|v| v.map(f64::from));
         let cw = [0, 1, 2].map(|k| corner_angle(&pf, k));
+        let mut ba = [f64::NAN; COLUMNS];
         for (r, &rule) in rules.iter().enumerate() {
-            // As kernel::frame: the matrix, then its status.
+            // As kernel::frame: row 2 = n·k, and the status of the matrix.
             let k = kernel::normal_scale(&h, rule);
-            let m = kernel::direction_matrix(&h, k);
-            let out_of_range = !kernel::all_finite(&m) | !kernel::scale_in_range(&h, k);
-            if !Status::from_guards(&g, out_of_range).is_ok() {
-                continue;
+            let r2 = kernel::scale3(h.n, k);
+            let out_of_range = !(finite01 && r2.iter().all(|x| x.is_finite())) | !kernel::scale_in_range(&h, k);
+            if Status::from_guards(&g, out_of_range).is_ok() {
+                let r2 = r2.map(f64::from);
+                ba[r] = dot(r2, r2).sqrt();
             }
-            let r2 = m[2].map(f64::from);
-            let ba = dot(r2, r2).sqrt();
-            for (j, &wc) in cw.iter().enumerate() {
-                let v = r * n + vertex_indices[3 * tri + j] as usize;
-                w[v] += wc;
-                wba[v] += wc * ba;
+        }
+        for (j, &wc) in cw.iter().enumerate() {
+            let a = &mut acc[vertex_indices[3 * tri + j] as usize];
+            for (r, &b) in ba.iter().enumerate() {
+                if !b.is_nan() {
+                    a[2 * r] += wc;
+                    a[2 * r + 1] += wc * b;
+                }
             }
         }
     }
-    for ((o, &w), &wba) in out.iter_mut().zip(&w).zip(&wba) {
-        *o = if w > 0.0 { (wba * (1.0 / w)) as f32 } else { 0.0 };
+    for (v, a) in acc.iter().enumerate() {
+        for r in 0..COLUMNS {
+            let (w, wba) = (a[2 * r], a[2 * r + 1]);
+            out[r * n + v] = if w > 0.0 { (wba * (1.0 / w)) as f32 } else { 0.0 };
+        }
     }
     Ok(())
 }
