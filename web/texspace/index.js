@@ -74,9 +74,13 @@ function pickBackend(requested) {
   return 'scalar';
 }
 
+/** The build loaded or being loaded, if any. */
+const current = () => chosen ?? loading?.name ?? null;
+
 function conflict(requested) {
-  return requested !== 'auto' && chosen !== null && requested !== chosen
-    ? new Error(`texspace: the ${chosen} build is already loaded; init({ backend: ${JSON.stringify(requested)} }) must come before any other call`)
+  const name = current();
+  return requested !== 'auto' && name !== null && requested !== name
+    ? new Error(`texspace: the ${name} build is already loaded; init({ backend: ${JSON.stringify(requested)} }) must come before any other call`)
     : null;
 }
 
@@ -96,30 +100,26 @@ export function init(opts) {
   } catch (e) {
     return Promise.reject(e);
   }
-  if (loading) {
-    const err = conflict(requested) ?? (chosen === null && requested !== 'auto' && requested !== loading.requested ? new Error(`texspace: init() is already loading another build than ${requested}`) : null);
-    return err ? Promise.reject(err) : loading.promise;
-  }
   const err = conflict(requested);
   if (err) return Promise.reject(err);
-  let promise;
+  if (loading) return loading.promise;
   if (W) {
-    promise = Promise.resolve();
-  } else {
-    let name;
-    try {
-      name = pickBackend(requested);
-    } catch (e) {
-      return Promise.reject(e);
-    }
-    promise = WebAssembly.instantiate(moduleBytes(name), {}).then(({ instance }) => {
-      if (!W) {
-        W = instance.exports;
-        chosen = name;
-      }
-    });
+    loading = { promise: Promise.resolve(), name: chosen };
+    return loading.promise;
   }
-  loading = { promise, requested };
+  let name;
+  try {
+    name = pickBackend(requested);
+  } catch (e) {
+    return Promise.reject(e);
+  }
+  const promise = WebAssembly.instantiate(moduleBytes(name), {}).then(({ instance }) => {
+    if (!W) {
+      W = instance.exports;
+      chosen = name;
+    }
+  });
+  loading = { promise, name };
   return promise;
 }
 
