@@ -113,7 +113,7 @@ fn index_error(i: usize, ix: i64, vertices: usize) -> String {
 }
 
 fn as_rows<'a, const N: usize>(flat: &'a [f32], what: &str, per: &str) -> Result<&'a [[f32; N]], String> {
-    if flat.len() % N != 0 {
+    if !flat.len().is_multiple_of(N) {
         return Err(format!("{what} has length {}, not a multiple of {N} ({N} floats per {per})", flat.len()));
     }
     // SAFETY: [f32; N] has the size N·4 and the alignment of f32, so a slice
@@ -157,7 +157,7 @@ impl<'a> Mesh<'a> {
         if matches!(indices, Indices::None) && v % 3 != 0 {
             return Err(format!("without indices the vertices are consecutive triples, but there are {v} (not a multiple of 3)"));
         }
-        if indices.len() % 3 != 0 {
+        if !indices.len().is_multiple_of(3) {
             return Err(format!("indices has length {}, not a multiple of 3 (3 per triangle)", indices.len()));
         }
         Ok(Mesh { positions, uvs, indices: indices.widen(v)? })

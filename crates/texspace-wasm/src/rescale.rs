@@ -59,7 +59,7 @@ pub fn vertex_scale_table(mesh: &Mesh, vertex_indices: &[u32], out: &mut [f32]) 
     if vertex_indices.len() != 3 * t {
         return Err(format!("{} vertex indices for {t} triangles (need {})", vertex_indices.len(), 3 * t));
     }
-    if out.len() % COLUMNS != 0 {
+    if !out.len().is_multiple_of(COLUMNS) {
         return Err(format!("the table holds {} values, not a multiple of {COLUMNS}", out.len()));
     }
     let n = out.len() / COLUMNS;

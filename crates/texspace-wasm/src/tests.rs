@@ -144,7 +144,32 @@ fn the_scale_table_equals_vertex_frames_at_each_rule() {
     }
     let off = (0..n).map(|v| ((plain[v].0 / plain[v].1.max(1.0)) as f32 - upper.frames.normal_scale[v]).abs() / upper.frames.normal_scale[v]).fold(0.0f32, f32::max);
     assert!(off > 1e-3, "the plain mean differs by {off:e}");
-    assert!(table.iter().any(|&x| x == 0.0) || built.frames.status.iter().all(|s| s.0 & 2 == 0), "a fallback vertex is marked");
+}
+
+#[test]
+fn the_scale_table_marks_vertices_without_ok_triangles() {
+    // An OK triangle and, on vertices of its own, a collinear one: the
+    // core gives those vertices b/a = 1 (fallback); the table marks them 0.
+    let p: Vec<f32> = P.iter().copied().chain([0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 2.0, 2.0, 1.0]).collect();
+    let c: Vec<f32> = C.iter().copied().chain(C).collect();
+    let ix = [0u32, 1, 2, 3, 4, 5];
+    let vf = vertex_frames(&p, &c, Indices::U32(&ix), options(2, 0.0, 1.0, 0).unwrap(), None).unwrap();
+    let n = vf.frames.len();
+    assert_eq!(n, 6);
+    let flat: Vec<u32> = vf.frames.indices.iter().flatten().copied().collect();
+    let m = Mesh::new(&p, &c, Indices::U32(&ix)).unwrap();
+    let mut table = vec![9.0f32; SCALE_COLUMNS * n];
+    vertex_scale_table(&m, &flat, &mut table).unwrap();
+    for v in 0..n {
+        let fallback = vf.frames.status[v].0 & texspace::VertexStatus::FALLBACK.0 != 0;
+        assert_eq!(fallback, flat[3..].contains(&(v as u32)), "vertex {v}");
+        for col in 0..SCALE_COLUMNS {
+            assert_eq!(table[col * n + v] == 0.0, fallback, "vertex {v}, column {col}");
+        }
+        if fallback {
+            assert_eq!(vf.frames.normal_scale[v], 1.0);
+        }
+    }
 }
 
 #[test]

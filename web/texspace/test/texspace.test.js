@@ -319,6 +319,16 @@ test('vertexRescaler: per-vertex b/a under a new rule equals vertexFrames at tha
     }
   }
   assert.ok(worst < 1e-6, `relative difference ${worst}`);
+  // By hand: the worked example (upper b/a = 2) beside a collinear triangle
+  // on vertices of its own (no OK triangle: b/a 1 whatever the rule and depth).
+  const p2 = f32([...P, 0, 0, 1, 1, 1, 1, 2, 2, 1]);
+  const c2 = f32([...C, ...C]);
+  const ix2 = Uint32Array.of(0, 1, 2, 3, 4, 5);
+  const vf2 = vertexFrames(p2, c2, ix2);
+  const s2 = vertexRescaler(p2, c2, ix2, vf2).normalScales({ rule: 'upper', depth: 3 });
+  assert.deepEqual([...s2], [6, 6, 6, 1, 1, 1]);
+  assert.equal(vertexFrames(p2, c2, ix2, { rule: 'upper', depth: 3 }).frames[8], 6);
+  assert.deepEqual([...vertexRescaler(p2, c2, ix2, vf2).normalScales({ rule: 0.25 })], [0.25, 0.25, 0.25, 1, 1, 1]);
   assert.ok(change > 0.1, `the rules give different b/a (${change})`);
   assert.throws(() => vertexRescaler(p, c, ix, { indices: new Uint32Array(3), vertices: 1 }), /must be the vertexFrames result of this mesh/);
 });
