@@ -54,6 +54,9 @@ if [ -z "${TEXSPACE_CLI:-}" ]; then
   export TEXSPACE_CLI="$workspace_target/debug/texspace"
 fi
 
+echo "== crates/texspace-wasm --features textures: the viewer's .ptm/.rti decoders against texspace-rti =="
+cargo test --quiet --manifest-path crates/texspace-wasm/Cargo.toml --features textures --lib textures
+
 echo "== web/viewer: npm ci, npm test (vite build, browser tests) =="
 (cd web/viewer && npm ci --no-audit --no-fund && npm test)
 

@@ -1,6 +1,9 @@
 import { defineConfig } from 'vite';
 
 export default defineConfig({
+  // Relative asset paths: the built folder works from any directory of any
+  // static server (`texspace publish` copies it).
+  base: './',
   // The viewer's main.js awaits texspace's init() at the top level.
   build: { target: 'es2022', chunkSizeWarningLimit: 1500 },
   esbuild: { target: 'es2022' },

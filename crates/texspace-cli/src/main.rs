@@ -13,6 +13,7 @@ mod npy;
 mod npy_fuzz;
 mod plot;
 mod procedural;
+mod publish;
 mod relight;
 mod relight_camera;
 mod relight_normal;
@@ -43,6 +44,8 @@ enum Command {
     /// Relightable textures (.ptm, .rti, relight/OpenLIME): `info`, `fit` from a photograph set, `convert` (alias: `ptm`).
     #[command(alias = "ptm")]
     Texture(texture_cmd::TextureArgs),
+    /// A self-contained static web page that relights a mesh with a texture (the viewer, the mesh as .glb, the texture).
+    Publish(publish::PublishArgs),
     /// Measure the batch engine against the copy floor and the peers (see BENCHMARKS.md).
     Bench(bench::BenchArgs),
 }
@@ -56,6 +59,7 @@ fn main() -> std::process::ExitCode {
         Command::Stats(a) => stats::run(a),
         Command::Relight(a) => relight::run(a),
         Command::Texture(a) => texture_cmd::run(a),
+        Command::Publish(a) => publish::run(a),
         Command::Bench(a) => bench::run(a),
     };
     match result {

@@ -16,6 +16,8 @@
 
 use std::sync::Mutex;
 
+#[cfg(feature = "textures")] pub mod textures;
+
 use texspace::{batch, BatchOptions, FrameOptions, Lights, MeshView, Mode, NormalScale, Status};
 
 /// Rule codes of the ABI, in the order of SPEC §4's table; [`RULE_FIXED`]

@@ -5,7 +5,7 @@ import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import { init, computeFrames, vertexFrames, anisotropy, RULES, STATUS } from 'texspace';
 import { relightMaterial, setTexture } from './material.js';
-import { proceduralPtm, loadRelight, parsePtm } from './ptm.js';
+import { proceduralPtm, loadRelight, decodeTextureFile } from './ptm.js';
 import { BUILT_IN, loadMesh, vase } from './meshes.js';
 
 const $ = (id) => document.getElementById(id);
@@ -22,6 +22,9 @@ const camera = new THREE.PerspectiveCamera(35, 1, 0.05, 100);
 const controls = new OrbitControls(camera, renderer.domElement);
 controls.mouseButtons = { LEFT: null, MIDDLE: THREE.MOUSE.DOLLY, RIGHT: THREE.MOUSE.ROTATE };
 controls.enableDamping = false;
+// Phones: one finger moves the light (as the mouse's left button), two turn
+// and zoom.
+controls.touches = { ONE: null, TWO: THREE.TOUCH.DOLLY_ROTATE };
 controls.addEventListener('change', () => requestRender());
 
 const material = relightMaterial();
@@ -301,12 +304,14 @@ function setLightXY(x, y) {
 function dragLight(el, toXY) {
   let active = false;
   el.addEventListener('pointerdown', (e) => {
-    if (e.button !== 0) return;
+    // A second finger starts a turn or a pinch: the light stays.
+    if (!e.isPrimary) active = false;
+    if (e.button !== 0 || !e.isPrimary) return;
     active = true;
     el.setPointerCapture(e.pointerId);
     setLightXY(...toXY(e));
   });
-  el.addEventListener('pointermove', (e) => active && setLightXY(...toXY(e)));
+  el.addEventListener('pointermove', (e) => active && e.isPrimary && setLightXY(...toXY(e)));
   el.addEventListener('pointerup', () => (active = false));
   el.addEventListener('pointercancel', () => (active = false));
 }
@@ -394,15 +399,31 @@ async function useMeshFiles(files) {
   }
 }
 
+/**
+ * A texture from chosen or dropped files: a .ptm (any HP variant) or an HSH
+ * .rti (decoded by texspace-rti in wasm), or relight's info.json with its
+ * plane_N.jpg; anything else is refused, naming the files.
+ */
 async function useTexture(files) {
   try {
     const list = [...files];
-    const ptmFile = list.find((f) => /\.ptm$/i.test(f.name));
-    const t = ptmFile ? parsePtm(await ptmFile.arrayBuffer(), ptmFile.name) : await loadRelight(list);
+    const file = list.find((f) => /\.(ptm|rti)$/i.test(f.name));
+    let t;
+    if (file) t = await decodeTextureFile(await file.arrayBuffer(), file.name);
+    else if (list.some((f) => f.name.toLowerCase() === 'info.json')) t = await loadRelight(list);
+    else throw new Error(`${list.map((f) => f.name).join(', ')}: not a texture the viewer reads (a .ptm, an HSH .rti, or relight's info.json with its plane_N.jpg)`);
     useTextureObject(t);
   } catch (e) {
     showError(e, 'texture not loaded: ');
   }
+}
+
+/** A texture by URL: a .ptm or .rti file, else a relight layout's folder. */
+async function textureFromUrl(url) {
+  if (!/\.(ptm|rti)$/i.test(url)) return loadRelight(url);
+  const r = await fetch(url);
+  if (!r.ok) throw new Error(`${url}: HTTP ${r.status}`);
+  return decodeTextureFile(await r.arrayBuffer(), url.split('/').pop());
 }
 
 /** Bind a loaded texture; the plane scene follows the texture's aspect ratio. */
@@ -527,6 +548,23 @@ texture = proceduralPtm(512);
 setTexture(material, texture);
 useScene(params.get('scene') in BUILT_IN ? params.get('scene') : 'vase');
 if (params.get('light')) setLightXY(...params.get('light').split(',').map(Number));
-if (params.get('ptm')) loadRelight(params.get('ptm')).then(useTextureObject, (e) => showError(e, 'texture not loaded: '));
-if (params.get('mesh')) loadMesh(params.get('mesh')).then(({ geometry, name }) => ((state.source = { geometry, name }), (state.scene = 'file'), setCamera('file'), refresh()), (e) => showError(e, 'mesh not loaded: '));
-nextFrame().then(() => (document.body.dataset.ready = '1'));
+
+// A page written by `texspace publish`: its settings in #texspace-publish
+// (the mesh and the texture, by relative URL, and a title); the picture
+// fills the window, without the panel.
+const published = JSON.parse(document.getElementById('texspace-publish')?.textContent || 'null');
+const meshUrl = published?.mesh ?? params.get('mesh');
+const textureUrl = published?.texture ?? params.get('ptm');
+if (published) {
+  document.body.classList.add('published');
+  $('pubTitle').textContent = published.title ?? '';
+  $('pubTitle').hidden = !published.title;
+  $('hint').textContent = 'drag: move the light · right-drag or two fingers: turn · wheel or pinch: zoom';
+}
+const loads = [];
+if (textureUrl) loads.push(textureFromUrl(textureUrl).then(useTextureObject, (e) => showError(e, 'texture not loaded: ')));
+if (meshUrl) loads.push(loadMesh(meshUrl).then(({ geometry, name }) => ((state.source = { geometry, name }), (state.scene = 'file'), state.meshLoads++, setCamera('file'), refresh()), (e) => showError(e, 'mesh not loaded: ')));
+// Ready once the page's own files are in (or have failed, with a message).
+Promise.all(loads)
+  .then(nextFrame)
+  .then(() => (document.body.dataset.ready = '1'));

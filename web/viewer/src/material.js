@@ -57,16 +57,26 @@ uniform sampler2D uP5;
 uniform sampler2D uP6;
 uniform sampler2D uP7;
 uniform sampler2D uP8;
-uniform vec3 uScale[9];
-uniform vec3 uBias[9];
+uniform sampler2D uP9;
+uniform sampler2D uP10;
+uniform sampler2D uP11;
+uniform sampler2D uP12;
+uniform sampler2D uP13;
+uniform sampler2D uP14;
+uniform sampler2D uP15;
+uniform int uTerms;       // basis terms: PTM 6; HSH 4, 9, 16
+uniform vec3 uMul[16];    // per image: value = byte/255 · mul + add
+uniform vec3 uAdd[16];
 
 vec3 plane(sampler2D s, int j) {
-  return (texture(s, vUv).rgb - uBias[j]) * uScale[j];
+  return texture(s, vUv).rgb * uMul[j] + uAdd[j];
 }
 
-// relight's basis orders: PTM 1, lu, lv, lu², lu·lv, lv²; HSH as texspace-rti.
-void weights(vec3 L, out float w[9]) {
-  for (int i = 0; i < 9; i++) w[i] = 0.0;
+// relight's basis orders: PTM 1, lu, lv, lu², lu·lv, lv²; HSH as texspace-rti's
+// hsh_weights (Gautron et al. 2004, RTIViewer's term order; orders 2–4 use
+// the first 4, 9, 16 terms).
+void weights(vec3 L, out float w[16]) {
+  for (int i = 0; i < 16; i++) w[i] = 0.0;
   if (uBasis == 0) {
     w[0] = 1.0; w[1] = L.x; w[2] = L.y; w[3] = L.x * L.x; w[4] = L.x * L.y; w[5] = L.y * L.y;
   } else {
@@ -74,23 +84,39 @@ void weights(vec3 L, out float w[9]) {
     float phi = atan(L.y, L.x);
     float theta = min(acos(clamp(L.z, 0.0, 1.0)), PI / 2.0 - 0.01);
     float c = cos(theta);
-    float s = sqrt(max(c - c * c, 0.0));
+    float c2 = c * c;
+    float s = sqrt(max(c - c2, 0.0));
     float k6 = sqrt(6.0 / PI);
     float k30 = sqrt(30.0 / PI);
+    float k35 = 2.0 * sqrt(35.0 / PI);
+    float k210 = sqrt(210.0 / PI);
+    float k21 = 2.0 * sqrt(21.0 / PI);
+    float p31 = s * (5.0 * c2 - 5.0 * c + 1.0);
     w[0] = 1.0 / sqrt(2.0 * PI);
     w[1] = k6 * cos(phi) * s;
     w[2] = sqrt(3.0 / (2.0 * PI)) * (2.0 * c - 1.0);
     w[3] = k6 * sin(phi) * s;
-    w[4] = k30 * cos(2.0 * phi) * (c * c - c);
-    w[5] = k30 * cos(phi) * (2.0 * c - 1.0) * s;
-    w[6] = sqrt(5.0 / (2.0 * PI)) * (6.0 * c * c - 6.0 * c + 1.0);
-    w[7] = k30 * sin(phi) * (2.0 * c - 1.0) * s;
-    w[8] = k30 * sin(2.0 * phi) * (c * c - c);
+    if (uTerms > 4) {
+      w[4] = k30 * cos(2.0 * phi) * (c2 - c);
+      w[5] = k30 * cos(phi) * (2.0 * c - 1.0) * s;
+      w[6] = sqrt(5.0 / (2.0 * PI)) * (6.0 * c2 - 6.0 * c + 1.0);
+      w[7] = k30 * sin(phi) * (2.0 * c - 1.0) * s;
+      w[8] = k30 * sin(2.0 * phi) * (c2 - c);
+    }
+    if (uTerms > 9) {
+      w[9] = k35 * cos(3.0 * phi) * s * s * s;
+      w[10] = k210 * cos(2.0 * phi) * (2.0 * c - 1.0) * s * s;
+      w[11] = k21 * cos(phi) * p31;
+      w[12] = sqrt(7.0 / (2.0 * PI)) * (20.0 * c2 * c - 30.0 * c2 + 12.0 * c - 1.0);
+      w[13] = k21 * sin(phi) * p31;
+      w[14] = k210 * sin(2.0 * phi) * (2.0 * c - 1.0) * s * s;
+      w[15] = k35 * sin(3.0 * phi) * s * s * s;
+    }
   }
 }
 
 vec3 relight(vec3 L) {
-  float w[9];
+  float w[16];
   weights(L, w);
   if (uColor == 1) {
     // LRGB: image 0 base colour, images 1–2 the six luminance coefficients.
@@ -100,9 +126,18 @@ vec3 relight(vec3 L) {
     float lum = w[0] * a.r + w[1] * a.g + w[2] * a.b + w[3] * b.r + w[4] * b.g + w[5] * b.b;
     return base * lum;
   }
-  vec3 c = w[0] * plane(uP0, 0) + w[1] * plane(uP1, 1) + w[2] * plane(uP2, 2)
-         + w[3] * plane(uP3, 3) + w[4] * plane(uP4, 4) + w[5] * plane(uP5, 5);
-  if (uBasis == 1) c += w[6] * plane(uP6, 6) + w[7] * plane(uP7, 7) + w[8] * plane(uP8, 8);
+  // Sampler arrays take only constant indices in GLSL ES 3.00: unrolled.
+  vec3 c = w[0] * plane(uP0, 0) + w[1] * plane(uP1, 1) + w[2] * plane(uP2, 2) + w[3] * plane(uP3, 3);
+  if (uTerms > 4) {
+    c += w[4] * plane(uP4, 4) + w[5] * plane(uP5, 5);
+  }
+  if (uTerms > 6) {
+    c += w[6] * plane(uP6, 6) + w[7] * plane(uP7, 7) + w[8] * plane(uP8, 8);
+  }
+  if (uTerms > 9) {
+    c += w[9] * plane(uP9, 9) + w[10] * plane(uP10, 10) + w[11] * plane(uP11, 11) + w[12] * plane(uP12, 12)
+       + w[13] * plane(uP13, 13) + w[14] * plane(uP14, 14) + w[15] * plane(uP15, 15);
+  }
   return c;
 }
 
@@ -147,7 +182,7 @@ void main() {
 
 export function relightMaterial() {
   const planes = {};
-  for (let j = 0; j < 9; j++) planes[`uP${j}`] = { value: null };
+  for (let j = 0; j < 16; j++) planes[`uP${j}`] = { value: null };
   return new THREE.ShaderMaterial({
     glslVersion: THREE.GLSL3,
     vertexShader,
@@ -165,8 +200,9 @@ export function relightMaterial() {
       uColor: { value: 0 },
       uExposure: { value: 1 },
       uAmbient: { value: 0.06 },
-      uScale: { value: Array.from({ length: 9 }, () => new THREE.Vector3(1, 1, 1)) },
-      uBias: { value: Array.from({ length: 9 }, () => new THREE.Vector3()) },
+      uTerms: { value: 6 },
+      uMul: { value: Array.from({ length: 16 }, () => new THREE.Vector3(1, 1, 1)) },
+      uAdd: { value: Array.from({ length: 16 }, () => new THREE.Vector3()) },
       ...planes,
     },
   });
@@ -176,9 +212,10 @@ export function relightMaterial() {
 export function setTexture(material, tex) {
   const u = material.uniforms;
   // Unused samplers still need a texture bound: repeat the first plane.
-  for (let j = 0; j < 9; j++) u[`uP${j}`].value = tex.textures[Math.min(j, tex.nimg - 1)];
-  u.uScale.value = tex.scale;
-  u.uBias.value = tex.bias;
+  for (let j = 0; j < 16; j++) u[`uP${j}`].value = tex.textures[Math.min(j, tex.nimg - 1)];
+  u.uMul.value = tex.mul;
+  u.uAdd.value = tex.add;
+  u.uTerms.value = tex.terms;
   u.uBasis.value = tex.basis;
   u.uColor.value = tex.color;
 }

@@ -1,23 +1,34 @@
-// Relightable textures for the viewer, all in one representation: the
-// relight/OpenLIME web layout (info.json + plane_N.jpg), i.e. up to nine RGB
-// images of 8-bit coefficient planes with a per-plane dequantisation
-// (byte/255 − bias[p])·scale[p], plane p being channel p % 3 of image p / 3.
+// Relightable textures for the viewer, all in one representation: up to
+// sixteen RGB images of 8-bit coefficient planes with a per-plane affine
+// dequantisation, value = byte/255 · mul[p] + add[p], plane p being channel
+// p % 3 of image p / 3 (the relight/OpenLIME web layout's planes, whose
+// (byte/255 − bias)·scale is mul = scale, add = −bias·scale).
 //
 //  * PTM RGB: image j holds basis coefficient j of R, G, B; relight's basis
 //    order is 1, lu, lv, lu², lu·lv, lv² (HP's a5, a3, a4, a0, a2, a1).
 //  * PTM LRGB: image 0 the base colour (raw bytes), images 1–2 the six
 //    luminance coefficients; colour = luminance × base colour.
-//  * HSH RGB: nine images, hemispherical harmonics of order 2.
+//  * HSH RGB: order² images (4, 9, 16), hemispherical harmonics of order
+//    2, 3, 4 (relight's layout holds order 3).
+//
+// Sources: the relight layout (info.json + plane_N.jpg, decoded by the
+// browser), and HP .ptm files (all four variants, JPEG-compressed ones
+// included) and RTIViewer's HSH .rti files, decoded by texspace-rti's own
+// readers compiled to WebAssembly (crates/texspace-wasm/src/textures.rs,
+// fetched the first time such a file is opened).
 //
 // Texture orientation: lu along +s (right), lv along +t (up the image), as
 // the project's texspace-rti crate; images are uploaded with flipY so that
 // the top row is at t = 1.
 
 import * as THREE from 'three';
+import texturesWasmUrl from './generated/texspace_textures.wasm?url';
 
 /** Colour models and bases, as the shader's uniforms spell them. */
 export const BASIS = { ptm: 0, hsh: 1 };
 export const COLOR = { rgb: 0, lrgb: 1 };
+/** Most images a texture has (HSH order 4: sixteen terms). */
+export const MAX_IMAGES = 16;
 
 function planeTexture(image, { flipY }) {
   const tex = image instanceof THREE.Texture ? image : new THREE.Texture(image);
@@ -63,26 +74,35 @@ export function parseInfo(info, name = 'info.json') {
   };
 }
 
-/** Uniform values for a texture: 9 samplers, 9 vec3 scale/bias (per image). */
+/**
+ * Uniform values for a texture: per image a vec3 of `mul` and of `add`
+ * (value = byte/255 · mul + add). `meta` gives either `mul`/`add` per plane,
+ * or relight's `scale`/`bias` ((byte/255 − bias)·scale).
+ */
 function finish(meta, textures, label) {
   const nimg = Math.ceil(meta.nplanes / 3);
-  const scale = [];
-  const bias = [];
-  for (let j = 0; j < 9; j++) {
-    const s = new THREE.Vector3(1, 1, 1);
-    const b = new THREE.Vector3(0, 0, 0);
+  const mul = [];
+  const add = [];
+  for (let j = 0; j < MAX_IMAGES; j++) {
+    const m = new THREE.Vector3(1, 1, 1);
+    const a = new THREE.Vector3(0, 0, 0);
     for (let c = 0; c < 3; c++) {
       const p = 3 * j + c;
       // LRGB base colour: the raw byte (as relight's renderer and texspace-rti).
-      if (p < meta.nplanes && !(meta.color === COLOR.lrgb && p < 3)) {
-        s.setComponent(c, meta.scale[p]);
-        b.setComponent(c, meta.bias[p]);
+      if (p >= meta.nplanes || (meta.color === COLOR.lrgb && p < 3)) continue;
+      if (meta.mul) {
+        m.setComponent(c, meta.mul[p]);
+        a.setComponent(c, meta.add[p]);
+      } else {
+        m.setComponent(c, meta.scale[p]);
+        a.setComponent(c, -meta.bias[p] * meta.scale[p]);
       }
     }
-    scale.push(s);
-    bias.push(b);
+    mul.push(m);
+    add.push(a);
   }
-  return { ...meta, nimg, textures, scale, bias, label };
+  const terms = meta.terms ?? (meta.basis === BASIS.ptm ? 6 : 9);
+  return { ...meta, terms, nimg, textures, mul, add, label };
 }
 
 function loadImage(url) {
@@ -134,74 +154,70 @@ export async function loadRelight(source) {
   return finish(meta, images.map((img) => planeTexture(img, { flipY: true })), `${label} (${meta.type} ${meta.colorspace}, ${meta.width}×${meta.height})`);
 }
 
+let texturesWasm = null;
+
+/** texspace-rti's decoders (crates/texspace-wasm, feature `textures`), fetched once. */
+function texturesModule() {
+  // fetch + instantiate from bytes: any static server works, whatever
+  // content type it gives .wasm files.
+  texturesWasm ??= fetch(texturesWasmUrl)
+    .then((r) => {
+      if (!r.ok) throw new Error(`the texture decoders (${texturesWasmUrl}): HTTP ${r.status}`);
+      return r.arrayBuffer();
+    })
+    .then((b) => WebAssembly.instantiate(b, {}))
+    .then(({ instance }) => instance.exports)
+    .catch((e) => {
+      texturesWasm = null;
+      throw e;
+    });
+  return texturesWasm;
+}
+
 /**
- * An uncompressed HP PTM 1.2 file (PTM_FORMAT_RGB or PTM_FORMAT_LRGB) — the
- * JPEG-compressed variants are not read here (texspace-rti reads them; use
- * relight's web layout in the browser). Rows are bottom first in the file.
+ * Decode an HP .ptm (PTM_FORMAT_RGB, _LRGB, _JPEG_RGB, _JPEG_LRGB) or an
+ * RTIViewer HSH .rti (orders 2, 3, 4) with texspace-rti's readers in wasm.
+ * `buffer`: the file's bytes; `name`: what errors call it. Anything else is
+ * refused with a message naming the file.
  */
-export function parsePtm(buffer, name = '.ptm') {
+export async function decodeTextureFile(buffer, name) {
+  const W = await texturesModule();
   const bytes = new Uint8Array(buffer);
-  let pos = 0;
-  const token = () => {
-    while (pos < bytes.length && /\s/.test(String.fromCharCode(bytes[pos]))) pos++;
-    const start = pos;
-    while (pos < bytes.length && !/\s/.test(String.fromCharCode(bytes[pos]))) pos++;
-    return new TextDecoder().decode(bytes.subarray(start, pos));
+  const nameBytes = new TextEncoder().encode(name);
+  const p = W.ts_alloc(bytes.length);
+  const q = W.ts_alloc(nameBytes.length);
+  let meta;
+  let planes;
+  try {
+    new Uint8Array(W.memory.buffer, p, bytes.length).set(bytes);
+    new Uint8Array(W.memory.buffer, q, nameBytes.length).set(nameBytes);
+    if (W.ts_texture_decode(p, bytes.length, q, nameBytes.length) !== 0) {
+      throw new Error(new TextDecoder().decode(new Uint8Array(W.memory.buffer, W.ts_error_ptr(), W.ts_error_len())));
+    }
+    meta = JSON.parse(new TextDecoder().decode(new Uint8Array(W.memory.buffer, W.ts_texture_meta_ptr(), W.ts_texture_meta_len())));
+    planes = new Uint8Array(W.memory.buffer, W.ts_texture_planes_ptr(), W.ts_texture_planes_len()).slice();
+  } finally {
+    W.ts_texture_release();
+    W.ts_free(p, bytes.length);
+    W.ts_free(q, nameBytes.length);
+  }
+  const { width: w, height: h } = meta;
+  const n = 4 * w * h;
+  // Rows are bottom first (texture order): no flip.
+  const textures = Array.from({ length: meta.images }, (_, j) => planeTexture(new THREE.DataTexture(planes.subarray(j * n, (j + 1) * n), w, h, THREE.RGBAFormat), { flipY: false }));
+  const m = {
+    width: w,
+    height: h,
+    basis: BASIS[meta.basis],
+    color: COLOR[meta.color],
+    terms: meta.terms,
+    nplanes: 3 * meta.images,
+    mul: meta.mul,
+    add: meta.add,
+    type: meta.basis,
+    colorspace: meta.color,
   };
-  const magic = token();
-  if (magic !== 'PTM_1.2') throw new Error(`${name}: not a PTM 1.2 file (starts with ${JSON.stringify(magic.slice(0, 16))})`);
-  const format = token();
-  if (format !== 'PTM_FORMAT_RGB' && format !== 'PTM_FORMAT_LRGB') {
-    throw new Error(`${name}: ${format} is not read in the browser (only the uncompressed PTM_FORMAT_RGB and PTM_FORMAT_LRGB)`);
-  }
-  const w = Number(token());
-  const h = Number(token());
-  const sc = Array.from({ length: 6 }, () => Number(token()));
-  const bi = Array.from({ length: 6 }, () => Number(token()));
-  pos++; // the single whitespace byte after the header
-  const n = w * h;
-  const need = format === 'PTM_FORMAT_RGB' ? 18 * n : 9 * n;
-  if (!(w > 0 && h > 0) || bytes.length - pos < need) throw new Error(`${name}: ${w}×${h} needs ${need} data bytes, the file has ${bytes.length - pos}`);
-  // HP order a0..a5 = lu², lv², lu·lv, lu, lv, 1; the coefficient is
-  // (byte − bias)·scale in 0..255 units, i.e. (byte/255 − bias/255)·scale in
-  // the shader's 0..1 units: the plane's scale is the header's scale as it
-  // is (not ×255) and its bias is the header's bias / 255.
-  // relight order j = 1, lu, lv, lu², lu·lv, lv² ← HP index:
-  const hpOf = [5, 3, 4, 0, 2, 1];
-  const color = format === 'PTM_FORMAT_RGB' ? COLOR.rgb : COLOR.lrgb;
-  const nimg = color === COLOR.rgb ? 6 : 3;
-  const planes = Array.from({ length: nimg }, () => new Uint8Array(4 * n).fill(255));
-  const data = bytes.subarray(pos);
-  const scale = [];
-  const bias = [];
-  if (color === COLOR.rgb) {
-    // Per channel (R, G, B) a full block of n texels × 6 coefficients.
-    for (let c = 0; c < 3; c++) {
-      const block = data.subarray(c * 6 * n, (c + 1) * 6 * n);
-      for (let t = 0; t < n; t++) for (let j = 0; j < 6; j++) planes[j][4 * t + c] = block[6 * t + hpOf[j]];
-    }
-    for (let j = 0; j < 6; j++) for (let c = 0; c < 3; c++) {
-      scale[3 * j + c] = sc[hpOf[j]];
-      bias[3 * j + c] = bi[hpOf[j]] / 255;
-    }
-  } else {
-    for (let t = 0; t < n; t++) {
-      for (let j = 0; j < 6; j++) planes[1 + Math.floor(j / 3)][4 * t + (j % 3)] = data[6 * t + hpOf[j]];
-      for (let c = 0; c < 3; c++) planes[0][4 * t + c] = data[6 * n + 3 * t + c];
-    }
-    for (let c = 0; c < 3; c++) {
-      scale[c] = 1;
-      bias[c] = 0;
-    }
-    for (let j = 0; j < 6; j++) {
-      scale[3 + j] = sc[hpOf[j]];
-      bias[3 + j] = bi[hpOf[j]] / 255;
-    }
-  }
-  const meta = { width: w, height: h, basis: BASIS.ptm, color, nplanes: color === COLOR.rgb ? 18 : 9, scale, bias, type: 'ptm', colorspace: color === COLOR.rgb ? 'rgb' : 'lrgb' };
-  // Rows are bottom first, which is texture order: no flip.
-  const textures = planes.map((p) => planeTexture(new THREE.DataTexture(p, w, h, THREE.RGBAFormat), { flipY: false }));
-  return finish(meta, textures, `${name} (${format}, ${w}×${h})`);
+  return finish(m, textures, `${name} (${meta.format}, ${w}×${h})`);
 }
 
 // ------------------------------------------------ the built-in texture

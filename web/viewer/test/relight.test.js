@@ -8,7 +8,10 @@
 // test makes from ../shared/data/ptm/hp-tablet/tablet1.ptm (JPEG LRGB) with
 // texspace's own reader and writer — `texspace relight` renders the tablet
 // under twelve lights, `texspace ptm fit --rgb/--lrgb` fits and writes the
-// PTM — and the relight web layouts in ../shared/data/ptm.
+// PTM — and the relight web layouts in ../shared/data/ptm; tablet1.ptm
+// itself (JPEG-compressed) and HSH .rti files of orders 2, 3 and 4 that
+// `texspace texture convert tablet1.ptm --out X.rti --order N` makes, all
+// decoded in the page by texspace-rti compiled to wasm.
 //
 // Needs the CLI: $TEXSPACE_CLI, or target/{release,debug}/texspace (built by
 // tests.d/web.sh). Skips with a message without it or without ../shared.
@@ -62,6 +65,7 @@ before(async () => {
   writeFileSync(path.join(work, 'tablet.lp'), `${lines.length}\n${lines.join('\n')}\n`);
   run(['ptm', 'fit', path.join(work, 'tablet.lp'), '--rgb', '--out', path.join(work, 'tablet-rgb.ptm')]);
   run(['ptm', 'fit', path.join(work, 'tablet.lp'), '--lrgb', '--out', path.join(work, 'tablet-lrgb.ptm')]);
+  for (const order of [2, 3, 4]) run(['texture', 'convert', tablet, '--order', String(order), '--out', path.join(work, `tablet-hsh${order}.rti`)]);
   for (const f of ['tablet-rgb.ptm', 'tablet-lrgb.ptm']) assert.match(readFileSync(path.join(work, f)).subarray(0, 40).toString('latin1'), /^PTM_1.2\nPTM_FORMAT_L?RGB\n/, f);
 
   const l = await launch(problems);
@@ -242,6 +246,48 @@ test('relight layouts from ../shared/data/ptm, dropped on the viewport, relit as
     await waitTexture(/info\.json/, n);
     const info = JSON.parse(readFileSync(path.join(d, 'info.json'), 'utf8'));
     await checkFourAzimuths(t, dir, d, info.width / info.height);
+  }
+});
+
+test('tablet1.ptm (PTM_FORMAT_JPEG_LRGB, decoded in wasm), chosen in the file input, relit as texspace relight quad', { skip }, async (t) => {
+  const n = (await page.evaluate(() => window.texspaceViewer.state())).textureLoads;
+  await page.setInputFiles('#texFile', tablet);
+  await waitTexture(/tablet1\.ptm \(PTM_FORMAT_JPEG_LRGB/, n);
+  const [w, h] = /(\d+)×(\d+)/.exec((await page.evaluate(() => window.texspaceViewer.state())).texture).slice(1).map(Number);
+  await checkFourAzimuths(t, 'tablet1.ptm', tablet, w / h);
+});
+
+test('HSH .rti of orders 2, 3, 4 (texspace texture convert), dropped on the viewport, relit as texspace relight quad', { skip }, async (t) => {
+  for (const order of [2, 3, 4]) {
+    const file = path.join(work, `tablet-hsh${order}.rti`);
+    assert.match(readFileSync(file).subarray(0, 8).toString('latin1'), /^#HSH1\.2/, file);
+    const n = (await page.evaluate(() => window.texspaceViewer.state())).textureLoads;
+    await dropFiles([file]);
+    await waitTexture(new RegExp(`tablet-hsh${order}\\.rti \\(HSH order ${order},`), n);
+    const [w, h] = /(\d+)×(\d+)/.exec((await page.evaluate(() => window.texspaceViewer.state())).texture).slice(1).map(Number);
+    await checkFourAzimuths(t, `order-${order} .rti`, file, w / h);
+  }
+});
+
+test('a file the viewer does not read is refused with a message naming it, and the texture stays', { skip }, async () => {
+  const before = await page.evaluate(() => window.texspaceViewer.state());
+  const cases = [
+    ['photo.png', Buffer.from('89504e470d0a1a0a0000000d49484452', 'hex'), /photo\.png: not a texture the viewer reads/],
+    ['cut.ptm', readFileSync(tablet).subarray(0, 4000), /cut\.ptm/],
+    ['cut.rti', readFileSync(path.join(work, 'tablet-hsh3.rti')).subarray(0, 300), /cut\.rti/],
+  ];
+  for (const [name, bytes, re] of cases) {
+    const f = path.join(work, name);
+    writeFileSync(f, bytes);
+    await page.setInputFiles('#texFile', f);
+    await page.waitForFunction(() => document.getElementById('error').textContent, null, { timeout: 30_000 });
+    const st = await page.evaluate(() => window.texspaceViewer.state());
+    assert.match(st.error, re);
+    assert.match(await page.locator('#viewError').textContent(), re, 'the banner over the picture says it too');
+    assert.equal(st.texture, before.texture, 'the previous texture stays');
+    assert.equal(st.textureLoads, before.textureLoads);
+    // Clear the message for the next case (a texture that loads).
+    await page.evaluate(() => window.texspaceViewer.set({}));
   }
 });
 
