@@ -221,6 +221,40 @@ pub fn run(args: &PublishArgs) -> Result<()> {
         bail!("--texture {}: no such file or folder", args.texture.display());
     }
     let (viewer_dir, viewer) = viewer_files(args)?;
+    // Folders made here are removed again if anything fails.
+    let mut made = Vec::new();
+    let result = write_folder(args, &viewer_dir, viewer, &mut made);
+    if result.is_err() {
+        for d in made.iter().rev() {
+            let _ = std::fs::remove_dir(d);
+        }
+    }
+    result
+}
+
+/// Makes a folder (recorded in `made`) unless it exists.
+fn make_dir(d: &Path, made: &mut Vec<PathBuf>) -> Result<()> {
+    if !d.exists() {
+        std::fs::create_dir(d).with_context(|| format!("--out: cannot make the folder {}", d.display()))?;
+        made.push(d.to_path_buf());
+    }
+    Ok(())
+}
+
+fn write_folder(args: &PublishArgs, viewer_dir: &Path, viewer: Vec<(PathBuf, Vec<u8>)>, made: &mut Vec<PathBuf>) -> Result<()> {
+    let out = &args.out;
+    // The destinations known before the work (the viewer's files and the
+    // mesh) are checked first; the texture's, which depend on what it is,
+    // when they are written. Nothing lands before the commit.
+    make_dir(out, made)?;
+    make_dir(&out.join("assets"), made)?;
+    let mut paths: Vec<PathBuf> = viewer.iter().map(|(p, _)| out.join(p)).collect();
+    paths.push(out.join("object.glb"));
+    let planned: Vec<(&str, &Path)> = paths.iter().map(|p| ("--out", p.as_path())).collect();
+    let mut inputs: Vec<&Path> = vec![args.mesh.as_path(), args.texture.as_path()];
+    let tex_files: Vec<PathBuf> = if args.texture.is_dir() { std::fs::read_dir(&args.texture).map(|r| r.flatten().map(|e| e.path()).collect()).unwrap_or_default() } else { Vec::new() };
+    inputs.extend(tex_files.iter().map(PathBuf::as_path));
+    let mut outputs = Outputs::plan(&planned, &inputs)?;
 
     // The mesh, as glTF (V down): OBJ and PLY texture coordinates are V up.
     let loaded = crate::mesh_frames::load(&args.mesh, false, true)?;
@@ -244,33 +278,13 @@ pub fn run(args: &PublishArgs) -> Result<()> {
     let glb_len = files.last().map_or(0, |f| f.1.len());
     let tex_len: usize = web.files.iter().map(|f| f.1.len()).sum();
     files.extend(web.files);
-
-    // Folders made here are removed again if writing fails.
-    let mut made = Vec::new();
-    let result = (|| -> Result<()> {
-        for d in std::iter::once(out.clone()).chain(files.iter().filter_map(|(p, _)| p.parent().filter(|d| !d.as_os_str().is_empty()).map(|d| out.join(d)))) {
-            if !d.exists() {
-                std::fs::create_dir(&d).with_context(|| format!("--out: cannot make the folder {}", d.display()))?;
-                made.push(d);
-            }
+    for (p, bytes) in &files {
+        if let Some(d) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
+            make_dir(&out.join(d), made)?;
         }
-        let paths: Vec<PathBuf> = files.iter().map(|(p, _)| out.join(p)).collect();
-        let planned: Vec<(&str, &Path)> = paths.iter().map(|p| ("--out", p.as_path())).collect();
-        let mut inputs: Vec<&Path> = vec![args.mesh.as_path(), args.texture.as_path()];
-        let tex_files: Vec<PathBuf> = if args.texture.is_dir() { std::fs::read_dir(&args.texture).map(|r| r.flatten().map(|e| e.path()).collect()).unwrap_or_default() } else { Vec::new() };
-        inputs.extend(tex_files.iter().map(PathBuf::as_path));
-        let mut outputs = Outputs::plan(&planned, &inputs)?;
-        for (p, (_, bytes)) in paths.iter().zip(&files) {
-            outputs.bytes(p, bytes)?;
-        }
-        outputs.commit()
-    })();
-    if let Err(e) = result {
-        for d in made.iter().rev() {
-            let _ = std::fs::remove_dir(d);
-        }
-        return Err(e);
+        outputs.bytes(&out.join(p), bytes)?;
     }
+    outputs.commit()?;
 
     let total: usize = files.iter().map(|f| f.1.len()).sum();
     let viewer_len = total - glb_len - tex_len;

@@ -1,5 +1,7 @@
 // `texspace publish`: the folder it writes, served by a static file server
-// on 127.0.0.1 (scripts/server.js: files only, nothing else), opened in
+// on 127.0.0.1 (scripts/server.js: files only, nothing else; the folder as
+// a sub-folder of the site for the desktop page, as its root for the
+// phone), opened in
 // Chromium: the page shows the object, and the mouse (and a finger on a
 // phone-sized, touch-only page) moves the light and changes the picture.
 // Requests that leave the folder's server fail the test: the page must need
@@ -50,8 +52,9 @@ function folderSize(dir) {
 }
 
 /** Open a published folder served on 127.0.0.1; fails on any request elsewhere. */
-async function open(folder, context = {}) {
-  const server = await serve(folder);
+async function open(folder, context = {}, { subfolder = false } = {}) {
+  // Served as the site's root, or as a sub-folder of a site (relative URLs).
+  const server = await serve(subfolder ? path.dirname(folder) : folder);
   const ctx = await browser.newContext({ deviceScaleFactor: 1, ...context });
   const page = await ctx.newPage();
   page.on('pageerror', (e) => problems.push(`pageerror: ${e.message}`));
@@ -60,8 +63,7 @@ async function open(folder, context = {}) {
   page.on('request', (r) => {
     if (!r.url().startsWith(server.url) && !/^(data|blob):/.test(r.url())) foreign.push(r.url());
   });
-  // Served from a sub-folder path too would work (relative URLs); here the root.
-  await page.goto(server.url);
+  await page.goto(subfolder ? `${server.url}${path.basename(folder)}/` : server.url);
   await page.waitForSelector('body[data-ready="1"]', { timeout: 60_000 });
   return { page, server, ctx, foreign };
 }
@@ -97,7 +99,7 @@ for (const [what, texture, texRe, layout] of [
     assert.ok(existsSync(path.join(out, 'index.html')) && existsSync(path.join(out, 'object.glb')));
     assert.equal(existsSync(path.join(out, 'texture', 'info.json')), layout);
 
-    const { page, server, ctx, foreign } = await open(out, { viewport: { width: 960, height: 640 } });
+    const { page, server, ctx, foreign } = await open(out, { viewport: { width: 960, height: 640 } }, { subfolder: true });
     try {
       const st = await page.evaluate(() => window.texspaceViewer.state());
       assert.equal(st.error, '', 'no error');
