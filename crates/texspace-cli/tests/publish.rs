@@ -98,9 +98,7 @@ fn folder_size(d: &Path) -> u64 {
 }
 
 fn run_ok(mesh: &Path, texture: &Path, out: &Path, viewer: &Path, extra: &[&str]) -> String {
-    let mut c = bin();
-    c.arg("publish").arg(mesh).arg("--texture").arg(texture).arg("--out").arg(out).args(extra).env("TEXSPACE_VIEWER_DIR", viewer);
-    let o = c.output().unwrap();
+    let o = publish(&[mesh, Path::new("--texture"), texture, Path::new("--out"), out], extra, viewer);
     assert!(o.status.success(), "{}", stderr(&o));
     stdout(&o)
 }
