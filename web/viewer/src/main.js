@@ -561,10 +561,18 @@ if (published) {
   $('pubTitle').hidden = !published.title;
   $('hint').textContent = 'drag: move the light · right-drag or two fingers: turn · wheel or pinch: zoom';
 }
-const loads = [];
-if (textureUrl) loads.push(textureFromUrl(textureUrl).then(useTextureObject, (e) => showError(e, 'texture not loaded: ')));
-if (meshUrl) loads.push(loadMesh(meshUrl).then(({ geometry, name }) => ((state.source = { geometry, name }), (state.scene = 'file'), state.meshLoads++, setCamera('file'), refresh()), (e) => showError(e, 'mesh not loaded: ')));
+// Both fetched at once, applied mesh first, then the texture; a failure of
+// either stays on screen (refresh() clears messages).
+const [meshR, texR] = await Promise.allSettled([meshUrl && loadMesh(meshUrl), textureUrl && textureFromUrl(textureUrl)]);
+if (meshR.value) {
+  state.source = meshR.value;
+  state.scene = 'file';
+  state.meshLoads++;
+  setCamera('file');
+  refresh();
+}
+if (texR.value) useTextureObject(texR.value);
+const failed = [meshR.status === 'rejected' && `mesh not loaded: ${meshR.reason?.message ?? meshR.reason}`, texR.status === 'rejected' && `texture not loaded: ${texR.reason?.message ?? texR.reason}`].filter(Boolean);
+if (failed.length) showError(new Error(failed.join('\n')));
 // Ready once the page's own files are in (or have failed, with a message).
-Promise.all(loads)
-  .then(nextFrame)
-  .then(() => (document.body.dataset.ready = '1'));
+nextFrame().then(() => (document.body.dataset.ready = '1'));

@@ -17,7 +17,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
-import { existsSync, mkdirSync, mkdtempSync, readdirSync, statSync } from 'node:fs';
+import { existsSync, mkdirSync, mkdtempSync, readdirSync, rmSync, statSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { chromium } from 'playwright-core';
@@ -161,6 +161,24 @@ for (const [what, texture, texRe, layout] of [
     }
   });
 }
+
+test('a published folder missing its texture shows the mesh and says what is missing', { skip }, async () => {
+  const out = path.join(work, 'site-broken');
+  run(['publish', spot, '--texture', tablet, '--out', out]);
+  rmSync(path.join(out, 'texture.ptm'));
+  const { page, server, ctx } = await open(out, { viewport: { width: 800, height: 600 } });
+  try {
+    const st = await page.evaluate(() => window.texspaceViewer.state());
+    assert.match(st.error, /texture not loaded: texture\.ptm: HTTP 404/);
+    assert.match(await page.locator('#viewError').textContent(), /texture\.ptm: HTTP 404/);
+    assert.equal(st.scene, 'file', 'the mesh is shown all the same');
+    // Chromium logs the 404 itself: that one is expected here.
+    for (let i = problems.length - 1; i >= 0; i--) if (/status of 404/.test(problems[i])) problems.splice(i, 1);
+  } finally {
+    await ctx.close();
+    await server.close();
+  }
+});
 
 test('no page errors (published pages)', { skip }, () => {
   assert.deepEqual(problems, []);

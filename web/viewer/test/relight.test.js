@@ -22,7 +22,7 @@ import { existsSync, mkdtempSync, readFileSync, writeFileSync, readdirSync } fro
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { PNG } from 'pngjs';
-import { launch, pixels, skip as noBrowser, repoDir, shared } from './common.js';
+import { launch, pixels, meanAbsDiff, skip as noBrowser, repoDir, shared } from './common.js';
 
 const CLI = [process.env.TEXSPACE_CLI, ...['release', 'debug'].map((p) => path.join(repoDir, 'target', p, 'texspace'))].find((p) => p && existsSync(p));
 const tablet = path.join(shared, 'hp-tablet', 'tablet1.ptm');
@@ -257,8 +257,11 @@ test('tablet1.ptm (PTM_FORMAT_JPEG_LRGB, decoded in wasm), chosen in the file in
   await checkFourAzimuths(t, 'tablet1.ptm', tablet, w / h);
 });
 
-test('HSH .rti of orders 2, 3, 4 (texspace texture convert), dropped on the viewport, relit as texspace relight quad', { skip }, async (t) => {
-  for (const order of [2, 3, 4]) {
+// Orders 2 and 4 against the renderer (the shader's first and last term
+// blocks; order 3's nine terms are the relight-hsh layout's, compared
+// above), order 3 loaded and relit: the suite's time stays in bounds.
+test('HSH .rti of orders 2 and 4 (texspace texture convert), dropped on the viewport, relit as texspace relight quad; order 3 loads and relights', { skip }, async (t) => {
+  for (const order of [2, 4]) {
     const file = path.join(work, `tablet-hsh${order}.rti`);
     assert.match(readFileSync(file).subarray(0, 8).toString('latin1'), /^#HSH1\.2/, file);
     const n = (await page.evaluate(() => window.texspaceViewer.state())).textureLoads;
@@ -267,6 +270,17 @@ test('HSH .rti of orders 2, 3, 4 (texspace texture convert), dropped on the view
     const [w, h] = /(\d+)×(\d+)/.exec((await page.evaluate(() => window.texspaceViewer.state())).texture).slice(1).map(Number);
     await checkFourAzimuths(t, `order-${order} .rti`, file, w / h);
   }
+  const n = (await page.evaluate(() => window.texspaceViewer.state())).textureLoads;
+  await dropFiles([path.join(work, 'tablet-hsh3.rti')]);
+  await waitTexture(/tablet-hsh3\.rti \(HSH order 3,/, n);
+  await clickLight(30, 40);
+  const a = await pixels(page);
+  await clickLight(210, 40);
+  const b = await pixels(page);
+  const d = meanAbsDiff(a, b);
+  t.diagnostic(`order-3 .rti: lit from 30° and from 210°, mean |Δ| ${d.toFixed(2)}`);
+  // Over the whole canvas (the background is equal): the same picture gives 0.
+  assert.ok(d > 2, `the order-3 .rti responds to the light (${d.toFixed(2)})`);
 });
 
 test('a file the viewer does not read is refused with a message naming it, and the texture stays', { skip }, async () => {
