@@ -57,8 +57,11 @@ const SOURCE_VIEWER: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../web/view
 /// How the built viewer is made, for messages.
 const BUILD_HINT: &str = "build it with `npm --prefix web/viewer ci && npm --prefix web/viewer run build` (Node 20+, rustup's wasm32-unknown-unknown target), or name a built copy with --viewer DIR or TEXSPACE_VIEWER_DIR";
 
-/// The built viewer's files: (path relative to its folder, bytes).
-fn viewer_files(args: &PublishArgs) -> Result<(PathBuf, Vec<(PathBuf, Vec<u8>)>)> {
+/// Files to write: (path relative to the published folder, bytes).
+type Files = Vec<(PathBuf, Vec<u8>)>;
+
+/// The built viewer's folder and files (index.html first).
+fn viewer_files(args: &PublishArgs) -> Result<(PathBuf, Files)> {
     let (dir, how) = match (&args.viewer, std::env::var_os("TEXSPACE_VIEWER_DIR")) {
         (Some(d), _) => (d.clone(), "--viewer"),
         (None, Some(d)) if !d.is_empty() => (PathBuf::from(d), "TEXSPACE_VIEWER_DIR"),
@@ -93,8 +96,7 @@ fn viewer_files(args: &PublishArgs) -> Result<(PathBuf, Vec<(PathBuf, Vec<u8>)>)
 
 /// The texture as the published folder holds it.
 struct WebTexture {
-    /// (path relative to the folder, bytes).
-    files: Vec<(PathBuf, Vec<u8>)>,
+    files: Files,
     /// What the page loads: a file, or the layout's folder (ending in `/`).
     url: String,
     /// What was done, for the report.
@@ -241,7 +243,7 @@ fn make_dir(d: &Path, made: &mut Vec<PathBuf>) -> Result<()> {
     Ok(())
 }
 
-fn write_folder(args: &PublishArgs, viewer_dir: &Path, viewer: Vec<(PathBuf, Vec<u8>)>, made: &mut Vec<PathBuf>) -> Result<()> {
+fn write_folder(args: &PublishArgs, viewer_dir: &Path, viewer: Files, made: &mut Vec<PathBuf>) -> Result<()> {
     let out = &args.out;
     // The destinations known before the work (the viewer's files and the
     // mesh) are checked first; the texture's, which depend on what it is,
@@ -272,7 +274,7 @@ fn write_folder(args: &PublishArgs, viewer_dir: &Path, viewer: Vec<(PathBuf, Vec
     let html = String::from_utf8_lossy(&viewer[0].1).into_owned();
     let index = page(&html, &title, "object.glb", &web.url)?;
 
-    let mut files: Vec<(PathBuf, Vec<u8>)> = vec![(PathBuf::from("index.html"), index.into_bytes())];
+    let mut files: Files = vec![(PathBuf::from("index.html"), index.into_bytes())];
     files.extend(viewer.into_iter().skip(1));
     files.push((PathBuf::from("object.glb"), glb));
     let glb_len = files.last().map_or(0, |f| f.1.len());
