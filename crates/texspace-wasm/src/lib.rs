@@ -27,6 +27,9 @@
 use std::borrow::Cow;
 use std::sync::Mutex;
 
+#[cfg(feature = "textures")]
+pub mod textures;
+
 use texspace::{batch, BatchOptions, FrameOptions, Lights, MeshView, Mode, NormalScale, Status, Summary, VertexFrames};
 
 mod rescale;
