@@ -33,7 +33,7 @@ from ._api import (
     mesh_lights,
     point_matrices,
 )
-from ._textures import Texture, fit_ptm, open_texture, relight_mesh
+from ._textures import Texture, fit_hsh, fit_ptm, open_texture, relight_mesh
 from ._trimesh import from_trimesh, trimesh_arrays
 from ._vertex import (
     VERTEX_BORROWED,
@@ -75,6 +75,7 @@ __all__ = [
     "mikktspace_tangents",
     "vertex_frames",
     "Texture",
+    "fit_hsh",
     "fit_ptm",
     "open_texture",
     "relight_mesh",

@@ -1,6 +1,7 @@
 """Relightable textures (re-exported by ``__init__``): open any texture the
-``texspace-rti`` crate opens, read its PTM coefficient planes, evaluate it
-under texture-space lights, fit a PTM from photographs.
+``texspace-rti`` crate opens (``.ptm``, HSH ``.rti``, relight/OpenLIME
+layouts), read its coefficient planes, evaluate it under texture-space
+lights, fit a PTM or an HSH from photographs, relight a mesh.
 
 The light is a unit texture-space direction ``(lu, lv, lw)`` (SPEC §7):
 ``lu`` along the image's right, ``lv`` up the image, ``lw`` out of the
@@ -18,7 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ._api import _native
 
-__all__ = ["Texture", "fit_ptm", "open_texture", "relight_mesh"]
+__all__ = ["Texture", "fit_hsh", "fit_ptm", "open_texture", "relight_mesh"]
 
 PathLike = Union[str, "os.PathLike[str]"]
 
@@ -64,6 +65,54 @@ class Texture:
         """``(N, 3) float32``: the capture's lights a relight ``info.json`` lists (else empty)."""
         return np.asarray(self._t.listed_lights, np.float32).reshape(-1, 3)
 
+    def coefficients(self) -> NDArray[np.float32]:
+        """``(H, W, C, terms) float32``: the basis coefficients of every
+        texel, for every format (``.ptm``, ``.rti``, relight layouts).
+
+        * Row 0 is the **top** of the image, column 0 its left.
+        * ``C`` = 3 (R, G, B) for RGB textures, 1 (the luminance) for LRGB
+          ones, whose per-texel colour is :meth:`base_color`.
+        * ``terms`` = :attr:`terms`, in the order of :meth:`basis_weights`:
+          PTM ``lu², lv², lu·lv, lu, lv, 1`` (HP's order; a relight layout's
+          ``1, x, y, x², x·y, y²`` planes are reordered to it); HSH in
+          RTIViewer's order (degree ``l`` = 0..order−1, within a degree the
+          ``cos mφ`` terms from ``m = l`` down, the zonal one, then ``sin mφ``
+          from ``m = 1`` up; hemispherical harmonics of Gautron et al. 2004
+          with the argument ``2·cos θ − 1``, no Condon–Shortley sign and the
+          two degree-2, ``|m| = 2`` terms negated, as RTIViewer and relight
+          evaluate them).
+        * The file's scale and bias **are applied**, and the values are in
+          the photographs' 0..1 units: a ``.ptm`` coefficient is HP's
+          ``(byte − bias)·scale / 255`` (:meth:`ptm_coefficients` keeps HP's
+          0..255 units), an ``.rti`` one ``byte/255·scale + bias``, a relight
+          plane ``(byte/255 − bias)·scale``.
+
+        So ``evaluate(l) == clip(coefficients() @ basis_weights(l), 0, 1)``
+        (RGB; LRGB multiplies the luminance by :meth:`base_color`), to
+        float32 rounding.
+        """
+        r: NDArray[np.float32] = self._t.coefficients()
+        return r
+
+    def base_color(self) -> Optional[NDArray[np.float32]]:
+        """``(H, W, 3) float32`` in 0..1: an LRGB texture's per-texel colour
+        (row 0 the top); ``None`` for RGB textures."""
+        r: Optional[NDArray[np.float32]] = self._t.base_color()
+        return r
+
+    def basis_weights(self, light: ArrayLike) -> NDArray[np.float32]:
+        """``(terms,) float32``: the basis functions at a texture-space light
+        ``(lu, lv, lw)`` (normalised here), in the term order of
+        :meth:`coefficients`; or ``(K, terms)`` for ``(K, 3)`` lights. HSH
+        clamps the light's angle from the normal at ``π/2 − 0.01``."""
+        a = np.asarray(light, np.float64)
+        if a.shape == (3,):
+            r: NDArray[np.float32] = self._t.basis_weights(tuple(float(x) for x in a))
+            return r
+        if a.ndim == 2 and a.shape[1] == 3:
+            return np.stack([self._t.basis_weights(tuple(float(x) for x in row)) for row in a])
+        raise ValueError(f"light must have shape (3,) or (K, 3), got {a.shape}")
+
     def ptm_coefficients(self) -> Optional[NDArray[np.float32]]:
         """``(H, W, 6·c) float32``: PTM coefficients ``a0..a5`` in HP's order
         (``lu², lv², lu·lv, lu, lv, 1``, intensity units 0..255), per channel
@@ -93,12 +142,18 @@ class Texture:
         """Write an uncompressed ``.ptm`` (PTM textures only)."""
         self._t.write_ptm(os.fspath(path))
 
+    def write_rti(self, path: PathLike) -> None:
+        """Write an HSH ``.rti`` (textures opened from an ``.rti`` or fitted by
+        :func:`fit_hsh`: the same bytes, scales and biases)."""
+        self._t.write_rti(os.fspath(path))
+
     def __repr__(self) -> str:
         return str(self._t.__repr__())
 
 
 def open_texture(path: PathLike) -> Texture:
-    """Open a ``.ptm`` (any of HP's four variants, JPEG ones included) or a
+    """Open a ``.ptm`` (any of HP's four variants, JPEG ones included), an
+    HSH ``.rti`` (RTIViewer / RTIBuilder, orders 2, 3, 4) or a
     relight/OpenLIME directory (or its ``info.json``; PTM or HSH).
 
     Raises ``OSError`` when the file cannot be read, ``ValueError`` when it
@@ -127,6 +182,11 @@ def fit_ptm(
         return Texture(_native.fit_ptm_lp(os.fspath(lp), color_model))
     if lights is None or images is None:
         raise ValueError("give lights and images, or lp")
+    light, img = _photographs(lights, images)
+    return Texture(_native.fit_ptm_arrays(light, img, color_model))
+
+
+def _photographs(lights: ArrayLike, images: ArrayLike) -> "tuple[list[tuple[float, float, float]], NDArray[np.float32]]":
     light = np.asarray(lights, np.float64)
     if light.ndim != 2 or light.shape[1] != 3:
         raise ValueError(f"lights must have shape (N, 3), got {light.shape}")
@@ -135,7 +195,34 @@ def fit_ptm(
         raise ValueError(f"images must have shape (N, H, W, 3) with N = {light.shape[0]}, got {img.shape}")
     if img.shape[1] == 0 or img.shape[2] == 0:
         raise ValueError(f"images must not be empty, got {img.shape}")
-    return Texture(_native.fit_ptm_arrays([tuple(map(float, r)) for r in light], img, color_model))
+    return [(float(r[0]), float(r[1]), float(r[2])) for r in light], img
+
+
+def fit_hsh(
+    lights: Optional[ArrayLike] = None,
+    images: Optional[ArrayLike] = None,
+    *,
+    lp: Optional[PathLike] = None,
+    order: int = 3,
+) -> Texture:
+    """Fit hemispherical harmonics of ``order`` 2, 3 or 4 (4, 9 or 16 terms
+    per channel, RGB) by per-texel least squares, quantised as an HSH
+    ``.rti`` (per term: bias the smallest value, scale the range;
+    :meth:`Texture.write_rti` saves it, the same file as
+    ``texspace texture fit --basis hsh``).
+
+    Either ``lights`` ``(N, 3)`` (texture-space directions, N ≥ order²) and
+    ``images`` ``(N, H, W, 3)`` RGB in 0..1, or ``lp``: a ``.lp`` file
+    listing photographs and their light directions.
+    """
+    if lp is not None:
+        if lights is not None or images is not None:
+            raise ValueError("give either lp or lights and images, not both")
+        return Texture(_native.fit_hsh_lp(os.fspath(lp), int(order)))
+    if lights is None or images is None:
+        raise ValueError("give lights and images, or lp")
+    light, img = _photographs(lights, images)
+    return Texture(_native.fit_hsh_arrays(light, img, int(order)))
 
 
 def relight_mesh(

@@ -1,13 +1,13 @@
-//! `texspace.open_texture` and `texspace.fit_ptm`: relightable textures
-//! (texspace-rti) as NumPy arrays. The light is texture-space `(lu, lv, lw)`
+//! `texspace.open_texture`, `texspace.fit_ptm` and `texspace.fit_hsh`:
+//! relightable textures (texspace-rti) as NumPy arrays. The light is texture-space `(lu, lv, lw)`
 //! (SPEC §7): what `texspace.lights` gives for a mesh.
 
 use std::path::PathBuf;
 
-use numpy::{PyArray1, PyArray3, PyReadonlyArray4, PyUntypedArrayMethods, ToPyArray};
+use numpy::{IntoPyArray, PyArray1, PyArray3, PyArray4, PyReadonlyArray4, PyUntypedArrayMethods, ToPyArray};
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
-use texspace_rti::{Basis, ColorModel, Ptm, PtmColor, RelightableTexture, RtiError};
+use texspace_rti::{Basis, ColorModel, Ptm, PtmColor, RelightableTexture, Rti, RtiError};
 
 fn rti_error(e: RtiError) -> PyErr {
     match e {
@@ -32,19 +32,46 @@ fn unit_light(light: [f64; 3]) -> PyResult<[f32; 3]> {
 }
 
 /// A relightable texture: its size, basis and colour model, its coefficient
-/// planes (`.ptm`) and its colour under a texture-space light.
+/// planes and its colour under a texture-space light.
 #[pyclass(name = "Texture", module = "texspace._texspace", frozen)]
 pub struct Texture {
     inner: RelightableTexture,
+    /// The file's own PTM (HP's 0..255 units, `ptm_coefficients`, `write_ptm`).
     ptm: Option<Ptm>,
+    /// The file's own HSH `.rti` (`write_rti`).
+    rti: Option<Rti>,
     source: String,
 }
 
 impl Texture {
     fn from_ptm(ptm: Ptm, source: String) -> PyResult<Self> {
         let inner = RelightableTexture::from_ptm(&ptm).map_err(rti_error)?;
-        Ok(Texture { inner, ptm: Some(ptm), source })
+        Ok(Texture { inner, ptm: Some(ptm), rti: None, source })
     }
+    fn from_rti(rti: Rti, source: String) -> PyResult<Self> {
+        let inner = RelightableTexture::from_rti(&rti).map_err(rti_error)?;
+        Ok(Texture { inner, ptm: None, rti: Some(rti), source })
+    }
+}
+
+/// `(N, H, W, 3)` photographs and their lights as texspace-rti's fitting input.
+fn photographs(lights: &[[f64; 3]], images: &PyReadonlyArray4<'_, f32>) -> PyResult<(Vec<[f32; 3]>, Vec<image::Rgb32FImage>)> {
+    let s = images.shape().to_vec();
+    if s[3] != 3 || s[0] != lights.len() {
+        return Err(PyValueError::new_err(format!("images must have shape (N, H, W, 3) with N = {} lights, got {:?}", lights.len(), s)));
+    }
+    let (h, w) = (u32::try_from(s[1]).map_err(|_| PyValueError::new_err("image too large"))?, u32::try_from(s[2]).map_err(|_| PyValueError::new_err("image too large"))?);
+    let data = images.as_slice().map_err(|_| PyValueError::new_err("images must be C-contiguous"))?;
+    let per = s[1] * s[2] * 3;
+    if let Some(i) = data.iter().position(|x| !x.is_finite()) {
+        let (k, r) = (i / per.max(1), i % per.max(1));
+        return Err(PyValueError::new_err(format!("images must be finite: images[{k}, {}, {}, {}] = {}", r / (s[2] * 3), r / 3 % s[2], r % 3, data[i])));
+    }
+    if let Some((k, l)) = lights.iter().enumerate().find(|(_, l)| !l.iter().all(|x| x.is_finite())) {
+        return Err(PyValueError::new_err(format!("lights must be finite: lights[{k}] = {l:?}")));
+    }
+    let imgs: Vec<image::Rgb32FImage> = (0..s[0]).filter_map(|k| image::Rgb32FImage::from_raw(w, h, data[k * per..(k + 1) * per].to_vec())).collect();
+    Ok((lights.iter().map(|x| x.map(|v| v as f32)).collect(), imgs))
 }
 
 #[pymethods]
@@ -113,6 +140,47 @@ impl Texture {
         }
         numpy::ndarray::Array3::from_shape_vec((h, w, 6 * c), out).ok().map(|a| a.to_pyarray(py))
     }
+    /// ``(H, W, C, terms) float32``: every texture's basis coefficients with
+    /// the file's scale and bias applied, in 0..1 units; ``C`` = 3 (RGB) or
+    /// 1 (LRGB's luminance). Term order: `Basis::weights` (HP's for PTM,
+    /// RTIViewer's HSH order for HSH). Top row first.
+    fn coefficients<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray4<f32>>> {
+        let t = &self.inner;
+        let planes = py.allow_threads(|| t.coefficient_planes()).map_err(rti_error)?;
+        let (w, h, nb, np) = (t.width() as usize, t.height() as usize, t.basis().len(), t.plane_count());
+        let c = if t.color_model() == ColorModel::Rgb { 3 } else { 1 };
+        let out = if np == c * nb {
+            planes
+        } else {
+            // LRGB: drop the three colour planes after each texel's terms.
+            planes.chunks_exact(np).flat_map(|v| v[..nb].iter().copied()).collect()
+        };
+        let a = numpy::ndarray::Array4::from_shape_vec((h, w, c, nb), out).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Ok(a.into_pyarray(py))
+    }
+    /// ``(H, W, 3) float32`` in 0..1: LRGB's per-texel colour (``None`` for RGB).
+    fn base_color<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray3<f32>>>> {
+        let t = &self.inner;
+        if t.color_model() != ColorModel::Lrgb {
+            return Ok(None);
+        }
+        let planes = t.coefficient_planes().map_err(rti_error)?;
+        let (w, h, nb, np) = (t.width() as usize, t.height() as usize, t.basis().len(), t.plane_count());
+        let out: Vec<f32> = planes.chunks_exact(np).flat_map(|v| v[nb..nb + 3].iter().copied()).collect();
+        let a = numpy::ndarray::Array3::from_shape_vec((h, w, 3), out).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Ok(Some(a.into_pyarray(py)))
+    }
+    /// ``(terms,) float32``: the basis functions' values for one light
+    /// ``(lu, lv, lw)`` (normalised; ``lw`` < 0 is treated as 0 by HSH).
+    fn basis_weights<'py>(&self, py: Python<'py>, light: [f64; 3]) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        let l = unit_light(light)?;
+        let n = l.iter().map(|x| x * x).sum::<f32>().sqrt();
+        if n == 0.0 || !n.is_finite() {
+            return Err(PyValueError::new_err(format!("light must be non-zero, got {light:?}")));
+        }
+        let w = self.inner.basis().weights(l.map(|x| x / n));
+        Ok(w[..self.inner.basis().len()].to_pyarray(py))
+    }
     /// ``(H, W, 3) uint8``: LRGB's per-texel colour (``None`` otherwise).
     fn ptm_rgb<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray3<u8>>> {
         let p = self.ptm.as_ref()?;
@@ -151,6 +219,12 @@ impl Texture {
         p.jpeg = None;
         p.write(&path).map_err(rti_error)
     }
+    /// Writes the texture as an HSH ``.rti`` (only ``.rti``-backed or
+    /// HSH-fitted textures: the same bytes, scales and biases).
+    fn write_rti(&self, path: PathBuf) -> PyResult<()> {
+        let r = self.rti.as_ref().ok_or_else(|| PyValueError::new_err(format!("{}: not an HSH .rti (basis {}, {}), cannot be written as .rti", self.source, self.basis(), self.color_model())))?;
+        r.write(&path).map_err(rti_error)
+    }
     fn __repr__(&self) -> String {
         format!("Texture({:?}, {}×{}, basis={:?}, color_model={:?})", self.source, self.width(), self.height(), self.basis(), self.color_model())
     }
@@ -166,8 +240,13 @@ pub fn open_texture(path: PathBuf) -> PyResult<Texture> {
         let ptm = Ptm::read(&path).map_err(rti_error)?;
         return Texture::from_ptm(ptm, source);
     }
+    let is_rti = path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("rti"));
+    if is_rti && !path.is_dir() {
+        let rti = Rti::read(&path).map_err(rti_error)?;
+        return Texture::from_rti(rti, source);
+    }
     let inner = RelightableTexture::open(&path).map_err(rti_error)?;
-    Ok(Texture { inner, ptm: None, source })
+    Ok(Texture { inner, ptm: None, rti: None, source })
 }
 
 /// Fits a PTM to photographs ``(N, H, W, 3) float32`` in 0..1 under unit
@@ -175,20 +254,25 @@ pub fn open_texture(path: PathBuf) -> PyResult<Texture> {
 #[pyfunction]
 pub fn fit_ptm_arrays(py: Python<'_>, lights: Vec<[f64; 3]>, images: PyReadonlyArray4<'_, f32>, color_model: &str) -> PyResult<Texture> {
     let c = color(color_model)?;
-    let s = images.shape().to_vec();
-    if s[3] != 3 || s[0] != lights.len() {
-        return Err(PyValueError::new_err(format!("images must have shape (N, H, W, 3) with N = {} lights, got {:?}", lights.len(), s)));
-    }
-    let (h, w) = (u32::try_from(s[1]).map_err(|_| PyValueError::new_err("image too large"))?, u32::try_from(s[2]).map_err(|_| PyValueError::new_err("image too large"))?);
-    let data = images.as_slice().map_err(|_| PyValueError::new_err("images must be C-contiguous"))?;
-    let per = s[1] * s[2] * 3;
-    if data.iter().any(|x| !x.is_finite()) {
-        return Err(PyValueError::new_err("images must be finite"));
-    }
-    let imgs: Vec<image::Rgb32FImage> = (0..s[0]).filter_map(|k| image::Rgb32FImage::from_raw(w, h, data[k * per..(k + 1) * per].to_vec())).collect();
-    let l: Vec<[f32; 3]> = lights.iter().map(|x| x.map(|v| v as f32)).collect();
+    let (l, imgs) = photographs(&lights, &images)?;
     let ptm = py.allow_threads(|| texspace_rti::fit_ptm(&l, &imgs, c)).map_err(rti_error)?;
     Texture::from_ptm(ptm, "fit".into())
+}
+
+/// Fits an HSH of `order` (2, 3, 4) to photographs ``(N, H, W, 3) float32``
+/// in 0..1 under unit texture-space lights ``(N, 3)``, quantised as a `.rti`.
+#[pyfunction]
+pub fn fit_hsh_arrays(py: Python<'_>, lights: Vec<[f64; 3]>, images: PyReadonlyArray4<'_, f32>, order: u32) -> PyResult<Texture> {
+    let (l, imgs) = photographs(&lights, &images)?;
+    let rti = py.allow_threads(|| texspace_rti::fit_hsh(&l, &imgs, order)).map_err(rti_error)?;
+    Texture::from_rti(rti, "fit".into())
+}
+
+/// Fits an HSH of `order` to the photographs a ``.lp`` file lists.
+#[pyfunction]
+pub fn fit_hsh_lp(py: Python<'_>, lp: PathBuf, order: u32) -> PyResult<Texture> {
+    let rti = py.allow_threads(|| texspace_rti::fit_hsh_from_lp(&lp, order)).map_err(rti_error)?;
+    Texture::from_rti(rti, lp.display().to_string())
 }
 
 /// Fits a PTM to the photographs a ``.lp`` file lists.
@@ -258,6 +342,8 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(open_texture, m)?)?;
     m.add_function(wrap_pyfunction!(fit_ptm_arrays, m)?)?;
     m.add_function(wrap_pyfunction!(fit_ptm_lp, m)?)?;
+    m.add_function(wrap_pyfunction!(fit_hsh_arrays, m)?)?;
+    m.add_function(wrap_pyfunction!(fit_hsh_lp, m)?)?;
     m.add_function(wrap_pyfunction!(relight_mesh, m)?)?;
     Ok(())
 }

@@ -122,7 +122,7 @@ pub fn relight_layout(tex: &RelightableTexture, quality: u8) -> Result<Vec<(Stri
     }
     let (w, h) = (tex.width() as usize, tex.height() as usize);
     let n = w * h;
-    let np = tex.nplanes();
+    let np = tex.plane_count();
     let raw_colour = |p: usize| tex.color_model() == ColorModel::Lrgb && p < 3;
     let mut scale = vec![1f64; np];
     let mut bias = vec![0f64; np];

@@ -392,10 +392,59 @@ impl RelightableTexture {
         })
     }
 
-    /// Number of coefficient planes (basis terms × 3 for RGB; terms + 3
-    /// for LRGB).
-    pub(crate) fn nplanes(&self) -> usize {
+    /// Number of coefficient planes: `terms × 3` for RGB, `terms + 3` for
+    /// LRGB (see [`Self::coefficient_planes`]).
+    pub fn plane_count(&self) -> usize {
         self.nplanes
+    }
+
+    /// Every coefficient plane, dequantised, for any source format (`.ptm`,
+    /// `.rti`, relight layout): `width · height · plane_count` values,
+    /// texel-major (texel `y · width + x`, `y = 0` the top row), then
+    /// plane, in this order:
+    ///
+    /// * RGB: plane `c · terms + k` is basis coefficient `k` of channel `c`
+    ///   (R, G, B);
+    /// * LRGB: planes `0..terms` are the luminance coefficients, planes
+    ///   `terms + c` the per-texel colour (R, G, B, 0..1).
+    ///
+    /// Basis term `k` is the `k`-th function of [`Basis::weights`]: HP's
+    /// order `lu², lv², lu·lv, lu, lv, 1` for PTM (a relight layout's
+    /// `1, x, y, x², x·y, y²` planes are reordered to it), RTIViewer's HSH
+    /// order ([`hsh_weights`](crate::hsh_weights)) for HSH. Each value is
+    /// the stored byte with the file's scale and bias applied, in the
+    /// photographs' 0..1 units (a `.ptm` coefficient `(byte − bias)·scale`
+    /// is divided by 255), so that [`Self::evaluate`] is
+    /// `clamp(Σ_k weights[k] · value[k])` per channel (LRGB: the luminance
+    /// sum times the colour).
+    ///
+    /// Errors: [`RtiError::TooLarge`] if the result cannot be allocated.
+    pub fn coefficient_planes(&self) -> Result<Vec<f32>> {
+        let mut out: Vec<f32> = Vec::new();
+        out.try_reserve_exact(self.data.len())
+            .map_err(|_| RtiError::TooLarge {
+                file: "<memory>".into(),
+                message: format!(
+                    "cannot allocate {} coefficient values (out of memory)",
+                    self.data.len()
+                ),
+            })?;
+        let np = self.nplanes;
+        out.extend(
+            self.data
+                .iter()
+                .enumerate()
+                .map(|(i, &b)| b as f32 * self.mul[i % np] + self.add[i % np]),
+        );
+        Ok(out)
+    }
+
+    /// The stored 8-bit planes and their dequantisation, for callers that
+    /// keep the bytes (as a GPU texture does): `(bytes, mul, add)` with
+    /// `bytes` laid out as [`Self::coefficient_planes`] and plane `p`'s
+    /// value `bytes[t · plane_count + p] as f32 · mul[p] + add[p]`.
+    pub fn quantised_planes(&self) -> (&[u8], &[f32], &[f32]) {
+        (&self.data, &self.mul, &self.add)
     }
 
     /// Dequantised value of plane `p` (this type's plane order, see the
