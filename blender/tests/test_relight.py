@@ -1,10 +1,12 @@
 """relight_material in Cycles (CPU) against texspace's software renderer
 (texspace.relight_mesh, crates/texspace-render) of the same texture on the
-same plane, and its response to "Light Direction"."""
+same plane, and its response to "Light Direction": PTMs (RGB, LRGB), HSH
+.rti files of orders 2-4 and a relight layout (HSH, from the CLI)."""
 
 from __future__ import annotations
 
 import math
+import subprocess
 
 import bpy
 import numpy as np
@@ -12,6 +14,7 @@ import pytest
 import texspace
 
 from _scenes import plane
+from conftest import cli
 
 SIZE = 24
 
@@ -37,6 +40,34 @@ def ptm_file(tmp_path, color_model):
     p = tmp_path / f"synthetic-{color_model}.ptm"
     t.write_ptm(p)
     return p, texspace.open_texture(p)
+
+
+def rti_file(tmp_path, order):
+    # A smooth hand-made HSH .rti, 12×12 texels, every term carrying a
+    # visible share (a wrong sign or order of any term shows), written in
+    # the format's layout: header, order² f32 scales and biases, then per
+    # pixel (rows from the top) per band R G B the order² bytes.
+    terms, h, w = order * order, 12, 12
+    y, x = np.mgrid[0:h, 0:w] / (h - 1)
+    raw = np.empty((h, w, 3, terms))
+    for c in range(3):
+        for k in range(terms):
+            raw[..., c, k] = 128 + 100 * np.sin(2.5 * x + 1.7 * k + c) * np.cos(1.5 * y - 0.9 * k)
+    scale = np.full(terms, 0.3, np.float32)
+    bias = np.full(terms, -0.15, np.float32)
+    scale[0], bias[0] = 0.4, 1.0  # the constant term: 0.4..0.56 after its weight 1/√(2π)
+    head = f"#HSH1.2\n3\n{w} {h} 3\n{terms} 2 1\n".encode()
+    p = tmp_path / f"synthetic-{order}.rti"
+    p.write_bytes(head + scale.astype("<f4").tobytes() + bias.astype("<f4").tobytes() + np.round(raw).astype(np.uint8).tobytes())
+    return p, texspace.open_texture(p)
+
+
+def relight_layout(tmp_path):
+    # The order-3 .rti converted to the relight/OpenLIME layout by the CLI.
+    src, _ = rti_file(tmp_path, 3)
+    out = tmp_path / "layout"
+    subprocess.run([str(cli()), "texture", "convert", str(src), "--out-dir", str(out), "--jpeg-quality", "100"], check=True, capture_output=True)
+    return out / "info.json", texspace.open_texture(out)
 
 
 def cycles_render(tmp_path, light, name):
@@ -79,11 +110,24 @@ def software_render(t, light, turn=0.0):
     return color
 
 
-@pytest.mark.parametrize("color_model,turn", [("rgb", 0.0), ("lrgb", 0.0), ("rgb", math.pi / 2)], ids=["rgb", "lrgb", "rgb-turned"])
-def test_cycles_relight_matches_software_renderer_and_follows_the_light(tmp_path, color_model, turn):
+CASES = {
+    "ptm-rgb": (lambda tmp: ptm_file(tmp, "rgb"), 0.0),
+    "ptm-lrgb": (lambda tmp: ptm_file(tmp, "lrgb"), 0.0),
+    "ptm-rgb-turned": (lambda tmp: ptm_file(tmp, "rgb"), math.pi / 2),
+    "rti-2": (lambda tmp: rti_file(tmp, 2), 0.0),
+    "rti-3": (lambda tmp: rti_file(tmp, 3), 0.0),
+    "rti-4": (lambda tmp: rti_file(tmp, 4), 0.0),
+    "rti-4-turned": (lambda tmp: rti_file(tmp, 4), math.pi / 2),
+    "relight-hsh": (relight_layout, 0.0),
+}
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_cycles_relight_matches_software_renderer_and_follows_the_light(tmp_path, case):
     # "turned": the object rotated 90° about z (its attributes stay in object
     # space; the group carries the world light into it).
-    path, t = ptm_file(tmp_path, color_model)
+    make, turn = CASES[case]
+    path, t = make(tmp_path)
     o = plane()
     o.rotation_euler = (0, 0, turn)
     assert bpy.ops.texspace.relight_material(filepath=str(path)) == {"FINISHED"}
@@ -91,17 +135,19 @@ def test_cycles_relight_matches_software_renderer_and_follows_the_light(tmp_path
     assert any(n.type == "GROUP" and n.node_tree.name.startswith("texspace relight") for n in mat.node_tree.nodes)
     renders = {}
     for name, light in {"a": (0.5, 0.3, 0.81), "b": (-0.6, -0.2, 0.77)}.items():
-        mine = cycles_render(tmp_path, light, name + color_model)
+        mine = cycles_render(tmp_path, light, name + case)
         ref = software_render(t, light, turn)
         err = np.abs(mine - ref)
-        print(color_model, name, "mean abs", err.mean(), "max", err.max())
+        print(case, name, "mean abs", err.mean(), "max", err.max())
         # Bound: Cycles samples 16 jittered points per pixel and texspace-render
         # a 4×4 grid; both filter the same bilinear texture, so they differ
-        # by the texture's variation within a pixel (measured mean 1e-5, max
-        # 7e-4 of full scale): mean < 1e-4, max < 3e-3.
+        # by the texture's variation within a pixel (measured PTM mean 1e-5,
+        # max 7e-4 of full scale; HSH mean 3e-6, max 4e-4; the node group's
+        # basis is float32 arithmetic as texspace-rti's): mean < 1e-4, max < 3e-3.
         assert err.mean() < 1e-4 and err.max() < 3e-3
         renders[name] = mine
-    assert np.abs(renders["a"] - renders["b"]).mean() > 0.05  # the light moved the shading
+    # The light moved the shading: by 0.04-0.2 of full scale, 400 times the bound above.
+    assert np.abs(renders["a"] - renders["b"]).mean() > 0.02
 
 
 def test_relight_material_refuses_what_it_cannot_evaluate(tmp_path):

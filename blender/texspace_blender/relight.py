@@ -1,15 +1,17 @@
-"""relight_material: a PTM as a Blender material whose node group
+"""relight_material: a relightable texture (``.ptm``, HSH ``.rti`` or a
+relight/OpenLIME layout) as a Blender material whose node group
 "texspace relight" carries a world-space light into each pixel's texture
 space with the frames of compute_frames (M = [∂p/∂s; ∂p/∂t; (b/a)·n̂],
-Eq. 14) and evaluates HP's biquadratic there (SPEC §7).
+Eq. 14) and evaluates the texture's basis there: HP's biquadratic (SPEC §7)
+or the hemispherical harmonics of orders 2–4 (``basis_nodes``).
 
-The coefficients come from ``texspace.open_texture`` (the Python package)
-and are packed into the .blend as float images: image ``k`` holds
-``a_k/255`` per channel (an LRGB PTM's luminance coefficient in all three),
-and a colour image holds LRGB's per-texel colour (white for RGB), so that
-``colour = clamp((Σ_k w_k·image_k) ⊙ colour image)`` with
-``w = (lu², lv², lu·lv, lu, lv, 1)`` — texspace-rti's evaluation. A light
-below the surface (``lw ≤ 0``) gives black.
+The coefficients come from ``texspace.open_texture(...).coefficients()``
+(the Python package; scale and bias applied, 0..1 units) and are packed
+into the .blend as float images: image ``k`` holds basis term ``k`` per
+channel (an LRGB texture's luminance term in all three), and an LRGB
+texture has one more image, its per-texel colour, so that
+``colour = clamp((Σ_k w_k(L)·image_k) ⊙ colour image)`` — texspace-rti's
+evaluation. A light below the surface (``lw ≤ 0``) gives black.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ import bpy
 import numpy as np
 import texspace
 
-from . import operators
+from . import basis_nodes, operators
 
 GROUP = "texspace relight"
 
@@ -39,18 +41,13 @@ def _image(name: str, rgb: np.ndarray) -> Any:
 
 
 def pack_planes(t: Any, stem: str) -> List[Any]:
-    a = t.ptm_coefficients()
-    if a is None:
-        raise ValueError(f"{t.source}: basis {t.basis!r} ({t.color_model}): only PTM files give their coefficient planes to texspace yet")
-    h, w = a.shape[:2]
-    if t.color_model == "rgb":
-        planes = [np.stack([a[..., c * 6 + k] for c in range(3)], -1) / 255.0 for k in range(6)]
-        color = np.ones((h, w, 3), np.float32)
-    else:
-        planes = [np.repeat(a[..., k : k + 1], 3, -1) / 255.0 for k in range(6)]
-        color = t.ptm_rgb().astype(np.float32) / 255.0
+    """One float image per basis term (rows flipped to Blender's bottom
+    first), plus the colour image for LRGB."""
+    a = t.coefficients()  # (H, W, C, terms)
+    planes = [np.repeat(a[..., :, k], 3 // a.shape[2], -1) for k in range(t.terms)]
     imgs = [_image(f"{stem} a{k}", p.astype(np.float32)) for k, p in enumerate(planes)]
-    imgs.append(_image(f"{stem} colour", color))
+    if t.color_model == "lrgb":
+        imgs.append(_image(f"{stem} colour", t.base_color().astype(np.float32)))
     return imgs
 
 
@@ -76,7 +73,10 @@ def _vmath(nt: Any, op: str, a: Any, b: Any = None, x: int = 0, y: int = 0) -> A
         if isinstance(b, tuple):
             n.inputs[1].default_value = b
         elif op == "SCALE":
-            nt.links.new(b, n.inputs["Scale"])
+            if isinstance(b, (int, float)):
+                n.inputs["Scale"].default_value = float(b)
+            else:
+                nt.links.new(b, n.inputs["Scale"])
         else:
             nt.links.new(b, n.inputs[1])
     return n.outputs["Value" if op == "DOT_PRODUCT" else "Vector"]
@@ -90,7 +90,7 @@ def _attribute(nt: Any, name: str, y: int) -> Any:
     return n
 
 
-def build_group(images: List[Any], uv_map: str) -> Any:
+def build_group(images: List[Any], uv_map: str, basis: str, terms: int) -> Any:
     g = bpy.data.node_groups.new(GROUP, "ShaderNodeTree")
     g.interface.new_socket("Light Direction", in_out="INPUT", socket_type="NodeSocketVector")
     g.interface.new_socket("Color", in_out="OUTPUT", socket_type="NodeSocketColor")
@@ -130,7 +130,9 @@ def build_group(images: List[Any], uv_map: str) -> Any:
     sep.location = (-150, 100)
     nt.links.new(lt, sep.inputs[0])
     u, v, w = sep.outputs
-    weights = [_math(nt, "MULTIPLY", u, u, 0, 400), _math(nt, "MULTIPLY", v, v, 0, 300), _math(nt, "MULTIPLY", u, v, 0, 200), u, v, None]
+    b = basis_nodes.Builder(nt, -150, -500)
+    weights = basis_nodes.ptm_weights(b, u, v, w) if basis == "ptm" else basis_nodes.hsh_weights(b, u, v, w, terms)
+    x0 = max(200, b.x + 200)
     uv = nt.nodes.new("ShaderNodeUVMap")
     uv.uv_map = uv_map
     uv.location = (0, -300)
@@ -140,18 +142,20 @@ def build_group(images: List[Any], uv_map: str) -> Any:
         tex.image = img
         tex.interpolation = "Linear"
         tex.extension = "EXTEND"
-        tex.location = (200, 500 - 250 * k)
+        tex.location = (x0, 500 - 250 * k)
+        tex.hide = True
         nt.links.new(uv.outputs["UV"], tex.inputs["Vector"])
         col = tex.outputs["Color"]
-        if k == 6:  # the colour image
-            acc = _vmath(nt, "MULTIPLY", acc, col, 700, -300)
+        if k == terms:  # LRGB's colour image
+            acc = _vmath(nt, "MULTIPLY", acc, col, x0 + 500, -300)
             continue
-        term = col if weights[k] is None else _vmath(nt, "SCALE", col, weights[k], 500, 500 - 250 * k)
-        acc = term if acc is None else _vmath(nt, "ADD", acc, term, 600, 500 - 250 * k)
-    lit = _math(nt, "GREATER_THAN", w, 0.0, 700, 0)
-    acc = _vmath(nt, "SCALE", acc, lit, 850, -100)
-    acc = _vmath(nt, "MAXIMUM", acc, (0.0, 0.0, 0.0), 1000, -100)
-    acc = _vmath(nt, "MINIMUM", acc, (1.0, 1.0, 1.0), 1150, -100)
+        term = _vmath(nt, "SCALE", col, weights[k], x0 + 300, 500 - 250 * k)
+        acc = term if acc is None else _vmath(nt, "ADD", acc, term, x0 + 400, 500 - 250 * k)
+    lit = _math(nt, "GREATER_THAN", w, 0.0, x0 + 500, 0)
+    acc = _vmath(nt, "SCALE", acc, lit, x0 + 650, -100)
+    acc = _vmath(nt, "MAXIMUM", acc, (0.0, 0.0, 0.0), x0 + 800, -100)
+    acc = _vmath(nt, "MINIMUM", acc, (1.0, 1.0, 1.0), x0 + 950, -100)
+    gout.location = (x0 + 1100, 0)
     nt.links.new(acc, gout.inputs["Color"])
     return g
 
@@ -162,8 +166,10 @@ def make_material(obj: Any, filepath: str, light=(0.0, 0.0, 1.0)) -> Any:
     if mesh.attributes.get("texspace_dpds") is None:
         operators.write_frames(mesh, "ESTIMATE", 1.0, "DIRECTION", "")
     stem = os.path.basename(os.path.normpath(filepath))
+    if stem == "info.json":  # a relight layout: named by its folder
+        stem = os.path.basename(os.path.dirname(os.path.abspath(filepath))) or stem
     images = pack_planes(t, stem)
-    group = build_group(images, mesh.uv_layers.active.name)
+    group = build_group(images, mesh.uv_layers.active.name, t.basis, t.terms)
     mat = bpy.data.materials.new(f"texspace relight {stem}")
     mat.use_nodes = True
     nt = mat.node_tree
@@ -183,7 +189,7 @@ def make_material(obj: Any, filepath: str, light=(0.0, 0.0, 1.0)) -> Any:
 
 
 class TEXSPACE_OT_relight_material(bpy.types.Operator):
-    """Give the active mesh a material that relights a PTM by the group input "Light Direction" (world space)"""
+    """Give the active mesh a material that relights a .ptm, .rti or relight-layout texture by the group input "Light Direction" (world space)"""
 
     bl_idname = "texspace.relight_material"
     bl_label = "Relight Material"
