@@ -55,6 +55,14 @@ else
   echo "== venv $VENV (cached)"
 fi
 
+# Eevee's test renders on Mesa's software OpenGL through EGL (no display
+# needed); install it where it is missing and we may (else that test skips).
+if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null && ! dpkg -s libegl-mesa0 libgl1-mesa-dri >/dev/null 2>&1; then
+  echo "== apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri (for the Eevee test)"
+  apt-get install -y -q libegl1 libegl-mesa0 libgl1-mesa-dri >/dev/null 2>&1 \
+    || echo "note: could not install Mesa's EGL; the Eevee test will skip"
+fi
+
 echo "== cargo build -p texspace-cli (for texspace stats --json)"
 CARGO_TARGET_DIR="$CLI_TARGET" cargo build -q -p texspace-cli
 export TEXSPACE_CLI="$CLI_TARGET/debug/texspace"

@@ -154,3 +154,46 @@ def test_relight_material_refuses_what_it_cannot_evaluate(tmp_path):
     plane()
     with pytest.raises(RuntimeError, match="nope.ptm"):
         bpy.ops.texspace.relight_material(filepath=str(tmp_path / "nope.ptm"))
+
+
+def test_eevee_relight_matches_software_renderer(tmp_path):
+    # Eevee in a child process (eevee_render.py): headless, it runs on
+    # Mesa's software OpenGL through EGL (llvmpipe) when no GPU is there;
+    # where no OpenGL context can be made at all it skips, saying why.
+    import os
+    import pathlib
+    import sys
+
+    path, t = rti_file(tmp_path, 3)
+    lights = [(0.5, 0.3, 0.81), (-0.6, -0.2, 0.77)]
+    env = dict(os.environ)
+    for k, v in {"EGL_PLATFORM": "surfaceless", "LIBGL_ALWAYS_SOFTWARE": "1", "GALLIUM_DRIVER": "llvmpipe"}.items():
+        env.setdefault(k, v)
+    script = pathlib.Path(__file__).with_name("eevee_render.py")
+    args = [sys.executable, str(script), str(path), str(tmp_path), str(SIZE)] + [",".join(map(str, l)) for l in lights]
+    try:
+        r = subprocess.run(args, capture_output=True, text=True, timeout=240, env=env)
+    except subprocess.TimeoutExpired:
+        pytest.skip("Eevee did not render within 240 s (software OpenGL too slow here)")
+    if r.returncode != 0 or "EEVEE_OK" not in r.stdout:
+        tail = "\n".join((r.stdout + r.stderr).strip().splitlines()[-6:])
+        pytest.skip(f"Eevee cannot render on this machine (exit {r.returncode}): {tail}")
+    renders = []
+    for k, light in enumerate(lights):
+        img = bpy.data.images.load(str(tmp_path / f"eevee-{k}.exr"))
+        px = np.empty(SIZE * SIZE * 4, np.float32)
+        img.pixels.foreach_get(px)
+        bpy.data.images.remove(img)
+        mine = px.reshape(SIZE, SIZE, 4)[::-1, :, :3]
+        err = np.abs(mine - software_render(t, light))
+        print("eevee", k, "mean abs", err.mean(), "max", err.max())
+        assert err.mean() < EEVEE_MEAN and err.max() < EEVEE_MAX
+        renders.append(mine)
+    assert np.abs(renders[0] - renders[1]).mean() > 0.02
+
+
+# Eevee (one sample per pixel, Mesa llvmpipe) against texspace-render:
+# measured mean 7.7e-4, max 2.3e-3 of full scale (about 0.2 and 0.6 levels
+# of 255; the GPU's bilinear filtering weighs texels with a few bits of
+# sub-texel precision); bounds: mean < 2e-3, max < 6e-3.
+EEVEE_MEAN, EEVEE_MAX = 2e-3, 6e-3

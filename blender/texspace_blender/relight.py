@@ -33,6 +33,7 @@ def _image(name: str, rgb: np.ndarray) -> Any:
     h, w, _ = rgb.shape
     img = bpy.data.images.new(name, w, h, alpha=True, float_buffer=True)
     img.colorspace_settings.name = "Non-Color"
+    img.use_half_precision = False  # Eevee: 32-bit float textures, as Cycles reads them
     rgba = np.ones((h, w, 4), np.float32)
     rgba[..., :3] = rgb[::-1]  # Blender's rows are bottom first (V-up)
     img.pixels.foreach_set(rgba.ravel())
