@@ -1,9 +1,10 @@
 """Render a relit scan-like mesh for the README: spot (../shared/data,
-Keenan Crane, public domain) with the HP tablet PTM (../shared/data/ptm,
-tablet1.ptm) through relight_material, in Cycles (CPU), under two values of
-"Light Direction", side by side.
+Keenan Crane, public domain) with a relightable texture through
+relight_material, in Cycles (CPU), under two values of "Light Direction",
+side by side. The texture: the HP tablet PTM (../shared/data/ptm,
+tablet1.ptm) by default, or TEXTURE (a .ptm, .rti or relight layout).
 
-    target/blender-venv/bin/python blender/tools/render_relight.py OUT.png
+    target/blender-venv/bin/python blender/tools/render_relight.py [TEXTURE] OUT.png
 """
 
 import math
@@ -20,6 +21,7 @@ import texspace_blender  # noqa: E402
 
 DATA = ROOT.parent / "shared" / "data"
 out = sys.argv[-1]
+texture = sys.argv[-2] if len(sys.argv) > 2 else str(DATA / "ptm" / "hp-tablet" / "tablet1.ptm")
 texspace_blender.register()
 bpy.ops.wm.read_factory_settings(use_empty=True)
 bpy.ops.wm.obj_import(filepath=str(DATA / "meshes" / "spot" / "spot_triangulated.obj"))
@@ -28,7 +30,7 @@ obj.rotation_euler = (math.radians(90), 0, math.radians(-120))
 bpy.context.view_layer.objects.active = obj
 bpy.ops.object.shade_smooth()
 bpy.ops.texspace.compute_frames()
-bpy.ops.texspace.relight_material(filepath=str(DATA / "ptm" / "hp-tablet" / "tablet1.ptm"))
+bpy.ops.texspace.relight_material(filepath=texture)
 group = next(n for n in obj.data.materials[0].node_tree.nodes if n.type == "GROUP")
 
 bpy.ops.object.camera_add(location=(0, -3.6, 0.5), rotation=(math.radians(85), 0, 0))
