@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import texspace
+from _photos import write_lp
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 SHARED = ROOT.parent / "shared" / "data"
@@ -109,12 +110,7 @@ def test_fit_from_lp_equals_cli_ptm_fit(tmp_path):
     Image = pytest.importorskip("PIL.Image", reason="pillow writes the photographs")
     exe = pathlib.Path(os.environ.get("TEXSPACE_CLI", ROOT / "target" / "debug" / "texspace"))
     coef, lights, images = synthetic(h=5, w=6, n=12)
-    lines = [str(len(lights))]
-    for k, (l, im) in enumerate(zip(lights, images)):
-        Image.fromarray(np.round(im * 255).astype(np.uint8)).save(tmp_path / f"p{k}.png")
-        lines.append(f"p{k}.png {l[0]:.6f} {l[1]:.6f} {l[2]:.6f}")
-    lp = tmp_path / "set.lp"
-    lp.write_text("\n".join(lines) + "\n")
+    lp = write_lp(tmp_path, lights, images, Image)
     mine = texspace.fit_ptm(lp=lp, color_model="rgb")
     assert (mine.width, mine.height) == (6, 5)
     np.testing.assert_allclose(mine.evaluate([0, 0, 1]), np.clip(coef @ ptm_weights([0, 0, 1]) / 255, 0, 1), atol=3 / 255)

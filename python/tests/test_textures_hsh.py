@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import texspace
+from _photos import write_lp
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 SHARED = ROOT.parent / "shared" / "data"
@@ -213,12 +214,7 @@ def test_fitted_hsh_round_trips_and_is_its_coefficients_under_the_numpy_basis(tm
 def test_fit_hsh_from_lp_equals_cli_texture_fit(tmp_path):
     Image = pytest.importorskip("PIL.Image", reason="pillow writes the photographs")
     lights, images = photographs(dome()[::2], 9, 6)
-    lines = [str(len(lights))]
-    for k, (l, im) in enumerate(zip(lights, images)):
-        Image.fromarray(np.round(im * 255).astype(np.uint8)).save(tmp_path / f"p{k}.png")
-        lines.append(f"p{k}.png {l[0]:.6f} {l[1]:.6f} {l[2]:.6f}")
-    lp = tmp_path / "set.lp"
-    lp.write_text("\n".join(lines) + "\n")
+    lp = write_lp(tmp_path, lights, images, Image)
     mine = texspace.fit_hsh(lp=lp, order=3)
     assert (mine.width, mine.height, mine.terms) == (9, 6, 9)
     np.testing.assert_allclose(mine.coefficients(), texspace.fit_hsh(lights, images, order=3).coefficients(), atol=2e-3)

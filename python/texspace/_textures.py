@@ -24,6 +24,17 @@ __all__ = ["Texture", "fit_hsh", "fit_ptm", "open_texture", "relight_mesh"]
 PathLike = Union[str, "os.PathLike[str]"]
 
 
+def _per_light(fn: Any, light: ArrayLike) -> NDArray[np.float32]:
+    """``fn`` of one light ``(3,)``, or stacked over ``(K, 3)`` lights."""
+    a = np.asarray(light, np.float64)
+    if a.shape == (3,):
+        r: NDArray[np.float32] = fn((float(a[0]), float(a[1]), float(a[2])))
+        return r
+    if a.ndim == 2 and a.shape[1] == 3:
+        return np.stack([fn((float(r[0]), float(r[1]), float(r[2]))) for r in a])
+    raise ValueError(f"light must have shape (3,) or (K, 3), got {a.shape}")
+
+
 class Texture:
     """A relightable texture (PTM or hemispherical harmonics, RGB or LRGB)."""
 
@@ -105,13 +116,7 @@ class Texture:
         ``(lu, lv, lw)`` (normalised here), in the term order of
         :meth:`coefficients`; or ``(K, terms)`` for ``(K, 3)`` lights. HSH
         clamps the light's angle from the normal at ``π/2 − 0.01``."""
-        a = np.asarray(light, np.float64)
-        if a.shape == (3,):
-            r: NDArray[np.float32] = self._t.basis_weights(tuple(float(x) for x in a))
-            return r
-        if a.ndim == 2 and a.shape[1] == 3:
-            return np.stack([self._t.basis_weights(tuple(float(x) for x in row)) for row in a])
-        raise ValueError(f"light must have shape (3,) or (K, 3), got {a.shape}")
+        return _per_light(self._t.basis_weights, light)
 
     def ptm_coefficients(self) -> Optional[NDArray[np.float32]]:
         """``(H, W, 6·c) float32``: PTM coefficients ``a0..a5`` in HP's order
@@ -130,13 +135,7 @@ class Texture:
         """``(H, W, 3) float32`` in 0..1: every texel under one light
         ``(lu, lv, lw)`` (normalised; ``lw < 0`` gives black), or
         ``(K, H, W, 3)`` for ``(K, 3)`` lights."""
-        a = np.asarray(light, np.float64)
-        if a.shape == (3,):
-            r: NDArray[np.float32] = self._t.evaluate(tuple(float(x) for x in a))
-            return r
-        if a.ndim == 2 and a.shape[1] == 3:
-            return np.stack([self._t.evaluate(tuple(float(x) for x in row)) for row in a])
-        raise ValueError(f"light must have shape (3,) or (K, 3), got {a.shape}")
+        return _per_light(self._t.evaluate, light)
 
     def write_ptm(self, path: PathLike) -> None:
         """Write an uncompressed ``.ptm`` (PTM textures only)."""
