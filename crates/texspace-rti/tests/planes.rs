@@ -10,7 +10,13 @@ use common::{dome, render_relief, Rng};
 use texspace_rti::{fit_ptm, Basis, ColorModel, PtmColor, RelightableTexture, Rti};
 
 /// `clamp(Σ_k w_k · plane_k)` per channel, from the planes alone.
-fn from_planes(t: &RelightableTexture, planes: &[f32], x: u32, y: u32, light: [f32; 3]) -> [f32; 3] {
+fn from_planes(
+    t: &RelightableTexture,
+    planes: &[f32],
+    x: u32,
+    y: u32,
+    light: [f32; 3],
+) -> [f32; 3] {
     let nb = t.basis().len();
     let np = t.plane_count();
     let n = light.iter().map(|c| c * c).sum::<f32>().sqrt();
@@ -42,7 +48,9 @@ fn rti_planes_are_the_files_coefficients_with_scale_and_bias() {
             basis_type: 2,
             scale: (0..nt).map(|_| rng.range(0.01, 2.0)).collect(),
             bias: (0..nt).map(|_| rng.range(-1.0, 0.5)).collect(),
-            coefficients: (0..(w * h) as usize * 3 * nt).map(|_| rng.below(256) as u8).collect(),
+            coefficients: (0..(w * h) as usize * 3 * nt)
+                .map(|_| rng.below(256) as u8)
+                .collect(),
             comments: vec![],
         };
         let t = RelightableTexture::from_rti(&r).unwrap();
@@ -55,14 +63,20 @@ fn rti_planes_are_the_files_coefficients_with_scale_and_bias() {
                     for k in 0..nt {
                         let got = planes[(y * w + x) as usize * 3 * nt + c * nt + k];
                         let want = r.coefficient(x, y, c, k);
-                        assert!((got - want).abs() <= 1e-6 * (1.0 + want.abs()), "order {order} ({x},{y}) band {c} term {k}: {got} vs {want}");
+                        assert!(
+                            (got - want).abs() <= 1e-6 * (1.0 + want.abs()),
+                            "order {order} ({x},{y}) band {c} term {k}: {got} vs {want}"
+                        );
                     }
                 }
                 for l in LIGHTS {
                     let want = from_planes(&t, &planes, x, y, l);
                     let got = t.evaluate(x, y, l);
                     for c in 0..3 {
-                        assert!((got[c] - want[c]).abs() < 1e-5, "order {order} light {l:?}: {got:?} vs {want:?}");
+                        assert!(
+                            (got[c] - want[c]).abs() < 1e-5,
+                            "order {order} light {l:?}: {got:?} vs {want:?}"
+                        );
                     }
                 }
             }
@@ -93,7 +107,10 @@ fn ptm_planes_are_hp_coefficients_over_255_and_lrgb_colour_last() {
                 for c in 0..nc {
                     for i in 0..6 {
                         let want = p.coefficient(x, y, c, i) / 255.0;
-                        assert!((v[c * 6 + i] - want).abs() < 1e-6, "{color:?} ({x},{y}) {c} {i}");
+                        assert!(
+                            (v[c * 6 + i] - want).abs() < 1e-6,
+                            "{color:?} ({x},{y}) {c} {i}"
+                        );
                     }
                 }
                 if color == PtmColor::Lrgb {
@@ -105,7 +122,10 @@ fn ptm_planes_are_hp_coefficients_over_255_and_lrgb_colour_last() {
                 for l in LIGHTS {
                     let want = from_planes(&t, &planes, x, y, l);
                     let got = t.evaluate(x, y, l);
-                    assert!((0..3).all(|c| (got[c] - want[c]).abs() < 1e-5), "{color:?}: {got:?} vs {want:?}");
+                    assert!(
+                        (0..3).all(|c| (got[c] - want[c]).abs() < 1e-5),
+                        "{color:?}: {got:?} vs {want:?}"
+                    );
                 }
             }
         }
@@ -120,24 +140,45 @@ fn relight_layout_planes_come_back_in_the_same_order() {
     let (w, h) = (16u32, 12u32);
     let lights = dome();
     let imgs: Vec<_> = lights.iter().map(|&l| render_relief(w, h, l)).collect();
-    let ptm = RelightableTexture::from_ptm(&fit_ptm(&lights, &imgs, PtmColor::Rgb).unwrap()).unwrap();
-    let hsh = RelightableTexture::from_rti(&texspace_rti::fit_hsh(&lights, &imgs, 3).unwrap()).unwrap();
+    let ptm =
+        RelightableTexture::from_ptm(&fit_ptm(&lights, &imgs, PtmColor::Rgb).unwrap()).unwrap();
+    let hsh =
+        RelightableTexture::from_rti(&texspace_rti::fit_hsh(&lights, &imgs, 3).unwrap()).unwrap();
     for (name, t) in [("ptm", ptm), ("hsh", hsh)] {
         let dir = common::scratch_dir(&format!("planes_layout_{name}"));
         for (file, bytes) in texspace_rti::relight_layout(&t, 100).unwrap() {
             std::fs::write(dir.join(file), bytes).unwrap();
         }
         let back = RelightableTexture::open(&dir).unwrap();
-        assert_eq!((back.basis(), back.plane_count()), (t.basis(), t.plane_count()));
-        let (a, b) = (t.coefficient_planes().unwrap(), back.coefficient_planes().unwrap());
+        assert_eq!(
+            (back.basis(), back.plane_count()),
+            (t.basis(), t.plane_count())
+        );
+        let (a, b) = (
+            t.coefficient_planes().unwrap(),
+            back.coefficient_planes().unwrap(),
+        );
         let (_, mul, _) = t.quantised_planes();
         let np = t.plane_count();
         for p in 0..np {
             // 8-bit steps of each plane's range, plus JPEG's error at quality 100.
             let step = (mul[p].abs() * 255.0).max(1e-6) / 255.0;
-            let worst = (0..(w * h) as usize).map(|i| (a[i * np + p] - b[i * np + p]).abs()).fold(0f32, f32::max);
-            let range = a.iter().skip(p).step_by(np).fold(f32::MIN, |m, &x| m.max(x)) - a.iter().skip(p).step_by(np).fold(f32::MAX, |m, &x| m.min(x));
-            assert!(worst <= 0.03 * range.max(step) + 2.0 * step, "{name} plane {p}: {worst} (range {range})");
+            let worst = (0..(w * h) as usize)
+                .map(|i| (a[i * np + p] - b[i * np + p]).abs())
+                .fold(0f32, f32::max);
+            let range = a
+                .iter()
+                .skip(p)
+                .step_by(np)
+                .fold(f32::MIN, |m, &x| m.max(x))
+                - a.iter()
+                    .skip(p)
+                    .step_by(np)
+                    .fold(f32::MAX, |m, &x| m.min(x));
+            assert!(
+                worst <= 0.03 * range.max(step) + 2.0 * step,
+                "{name} plane {p}: {worst} (range {range})"
+            );
         }
     }
 }
