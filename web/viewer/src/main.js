@@ -616,10 +616,13 @@ if (meshR.value) {
 }
 if (texR.value) useTextureObject(texR.value);
 const failed = [meshR.status === 'rejected' && `mesh not loaded: ${meshR.reason?.message ?? meshR.reason}`, texR.status === 'rejected' && `texture not loaded: ${texR.reason?.message ?? texR.reason}`].filter(Boolean);
-if (failed.length) showError(new Error(failed.join('\n')));
 // Ready once the page's own files are in (or have failed, with a message)
-// and their frames are on screen.
+// and their frames are on screen; the message is shown after the frames,
+// whose arrival clears earlier messages.
 settled()
-  .then(() => meshSrc && built?.source === meshSrc && state.meshLoads++)
+  .then(() => {
+    if (meshSrc && built?.source === meshSrc) state.meshLoads++;
+    if (failed.length) showError(new Error(failed.join('\n')));
+  })
   .then(nextFrame)
   .then(() => (document.body.dataset.ready = '1'));
