@@ -47,6 +47,7 @@ pub mod scalar;
 #[allow(unsafe_code)]
 pub mod simd;
 pub mod vertex;
+mod view;
 
 pub use analysis::{analyze, is_isotropic, NormalScales, TriangleAnalysis, ISOTROPY_TOLERANCE};
 pub use batch::{BatchError, BatchOptions, Lights, MeshView, Stores, Summary};
