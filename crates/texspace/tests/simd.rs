@@ -7,7 +7,9 @@ mod common;
 use common::rules;
 use proptest::prelude::*;
 use texspace::batch::{self, CHUNK};
-use texspace::simd::{available, avx2_available, avx512_available, lanes, resolve};
+use texspace::simd::{
+    available, avx2_available, avx512_available, lanes, neon_available, resolve, simd128_available,
+};
 use texspace::{Backend, BatchOptions, FrameOptions, Lights, MeshView, Mode, Status, Stores};
 
 
@@ -383,16 +385,31 @@ fn backend_selection() {
     assert_eq!(resolve::<f32>(Backend::Avx2).is_ok(), avx2_available());
     assert!(resolve::<f64>(Backend::Avx512).is_err());
     assert_eq!(resolve::<f32>(Backend::Avx512).is_ok(), avx512_available());
+    assert_eq!(resolve::<f32>(Backend::Neon).is_ok(), neon_available());
+    assert!(resolve::<f64>(Backend::Neon).is_err());
+    assert_eq!(resolve::<f32>(Backend::Simd128).is_ok(), simd128_available());
+    assert!(resolve::<f64>(Backend::Simd128).is_err());
+    // NEON is part of every AArch64 target: the lanes must not silently
+    // fall back to scalar there (tests.d/arm.sh runs this under qemu).
+    assert_eq!(neon_available(), cfg!(target_arch = "aarch64"));
+    assert_eq!(simd128_available(), cfg!(all(target_arch = "wasm32", target_feature = "simd128")));
     let best = if avx512_available() {
         Backend::Avx512
     } else if avx2_available() {
         Backend::Avx2
+    } else if neon_available() {
+        Backend::Neon
+    } else if simd128_available() {
+        Backend::Simd128
     } else {
         Backend::Scalar
     };
     assert_eq!(resolve::<f32>(Backend::Auto).unwrap(), best);
     assert_eq!("avx2".parse::<Backend>().unwrap(), Backend::Avx2);
     assert_eq!("avx512".parse::<Backend>().unwrap(), Backend::Avx512);
+    assert_eq!("neon".parse::<Backend>().unwrap(), Backend::Neon);
+    assert_eq!("simd128".parse::<Backend>().unwrap(), Backend::Simd128);
+    assert!("sse".parse::<Backend>().unwrap_err().contains("neon or simd128"));
     for b in Backend::ALL {
         assert_eq!(b.name().parse::<Backend>().unwrap(), b);
     }
@@ -433,6 +450,46 @@ fn many_lights_bitwise_equal_scalar() {
                         }
                     }
                 }
+            }
+        }
+    }
+}
+
+/// Inputs at every 16-byte alignment: the positions (12-byte records), uvs
+/// (8-byte) and indices (12-byte) start 0–3 records into their arrays, so
+/// the lane gathers see every misalignment a caller's slices can have; the
+/// range also starts mid-tile and crosses a chunk boundary.
+#[test]
+fn inputs_at_every_alignment_bitwise_equal_scalar() {
+    let (pos, uv, ix) = big_mesh();
+    let dirs = [[0.1f32, 0.2, 1.0], [1.0, -1.0, 0.5]];
+    for shift in 0..4usize {
+        // Vertex `i` of the shifted arrays is vertex `i` of the mesh.
+        let mut p = vec![[7.0f32; 3]; shift];
+        p.extend_from_slice(&pos);
+        let mut c = vec![[7.0f32; 2]; shift];
+        c.extend_from_slice(&uv);
+        let mut x = vec![[0u32; 3]; shift];
+        x.extend_from_slice(&ix);
+        let mesh = MeshView { positions: &p[shift..], uvs: &c[shift..], indices: Some(&x[shift..]) };
+        assert_eq!(mesh.positions.as_ptr() as usize % 16, (12 * shift) % 16);
+        for threads in [Some(1), Some(2)] {
+            let opts = BatchOptions { threads, stores: Stores::Cached, ..Default::default() };
+            // Triangles 3 .. CHUNK + 40: a start that is not a tile boundary.
+            let (first, t) = (3usize, CHUNK + 37);
+            let run = |b: Backend| {
+                let mut out = vec![[[f32::NAN; 3]; 3]; t];
+                let mut st = vec![Status(99); t];
+                let s = batch::frames_range_with(&mesh, &opts, b, first, &mut out, &mut st).unwrap();
+                let mut lo = vec![[f32::NAN; 3]; 2 * t];
+                let mut lst = vec![Status(99); t];
+                batch::lights_range_with(&mesh, &opts, b, Lights::Point(&dirs), first, &mut lo, &mut lst).unwrap();
+                (bits33(&out), st, s, bits3(&lo), lst)
+            };
+            let want = run(Backend::Scalar);
+            assert!(want.2.degenerate() >= 1, "{:?}", want.2);
+            for b in simd() {
+                assert_eq!(want, run(b), "{b:?} shift {shift} {threads:?}");
             }
         }
     }

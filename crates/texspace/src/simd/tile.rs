@@ -1,9 +1,18 @@
 //! The tile logic every lane width shares: where streaming stores can
 //! start, the aligned stage, status codes and summary counts from one bit
-//! per lane, the checked slow gather, and the scalar recomputation of the
-//! lanes that are not OK.
+//! per lane, the checked slow gather, the scalar recomputation of the
+//! lanes that are not OK, and the generic frames and lights drivers
+//! ([`frames_tiles`], [`lights_tiles`]) that a lane type needs only loads,
+//! stores and mask bits for (the NEON and SIMD128 lanes run them; AVX2 and
+//! AVX-512 have their own drivers with register transposes and streaming
+//! stores).
 
-use crate::frame::{FrameOptions, LightStrategy, Status};
+// The generic drivers are not used on x86-64 (AVX2 and AVX-512 have their own).
+#![cfg_attr(target_arch = "x86_64", allow(dead_code))]
+
+use crate::frame::{FrameOptions, LightStrategy, Mode, Status};
+use crate::kernel;
+use crate::scalar::Scalar;
 use crate::view::{corner_indices, scalar_lights_one, BatchError, MeshView, Summary};
 
 /// The number of leading records `h < tile` after which the output is at
@@ -11,6 +20,7 @@ use crate::view::{corner_indices, scalar_lights_one, BatchError, MeshView, Summa
 /// full tile of `tile` records is a whole number of `align`-byte blocks:
 /// where streaming (non-temporal) stores of whole tiles can start. `None`
 /// when there is no such `h` (the output then takes ordinary stores).
+#[cfg(target_arch = "x86_64")]
 pub(super) fn stream_head(addr: usize, rec: usize, tile: usize, align: usize) -> Option<usize> {
     if (tile * rec) % align != 0 {
         return None;
@@ -20,6 +30,7 @@ pub(super) fn stream_head(addr: usize, rec: usize, tile: usize, align: usize) ->
 
 /// A tile's worth of output assembled in cache before it is streamed out,
 /// aligned for the 512-bit loads that read it back.
+#[cfg(target_arch = "x86_64")]
 #[derive(Clone, Copy)]
 #[repr(C, align(64))]
 pub(super) struct Staged<T>(pub(super) T);
@@ -139,4 +150,139 @@ pub(super) fn redo_lights(
         let st = scalar_lights_one(&p, &c, fo, list, point, strategy, scratch, &mut o[j * n..(j + 1) * n]);
         debug_assert_eq!(st, status[j]);
     }
+}
+
+/// A lane type for the generic drivers: `N` `f32` lanes implementing
+/// [`Scalar`], with loads and stores of `N` floats and one bit per lane of
+/// a mask. `gather` may be overridden by a register gather; it must give
+/// what the default (the checked stack gather) gives.
+pub(super) trait Lanes<const N: usize>: Scalar {
+    /// The `N` floats of `a`.
+    fn load(a: &[f32; N]) -> Self;
+    /// The lanes into `a`.
+    fn store(self, a: &mut [f32; N]);
+    /// Bit `j` set where lane `j` of `m` is.
+    fn bits(m: Self::Mask) -> u32;
+    /// The corners of triangles `t0 .. t0 + n` (`n ≤ N`, unused lanes
+    /// repeating the last) in lane order: `p[k][d]` is coordinate `d` of
+    /// corner `k`. An index out of range is the error naming the triangle.
+    #[inline(always)]
+    #[allow(clippy::type_complexity)]
+    fn gather(mesh: &MeshView<f32>, t0: usize, n: usize) -> Result<([[Self; 3]; 3], [[Self; 2]; 3]), BatchError> {
+        let (gp, gc) = gather_lanes::<N>(mesh, t0, n)?;
+        let mut p = [[Self::splat(0.0); 3]; 3];
+        let mut c = [[Self::splat(0.0); 2]; 3];
+        for k in 0..3 {
+            for d in 0..3 {
+                p[k][d] = Self::load(&gp[k][d]);
+            }
+            for d in 0..2 {
+                c[k][d] = Self::load(&gc[k][d]);
+            }
+        }
+        Ok((p, c))
+    }
+}
+
+/// Lane vectors `cols[i / 3][i % 3]` (`C = 3·cols.len()` of them) as
+/// `lanes` row-major records of `C` floats: `out[C·j + i] = col(i)[j]`.
+#[inline(always)]
+fn write_records<L: Lanes<N>, const N: usize>(cols: &[[L; 3]], lanes: usize, out: &mut [f32]) {
+    let c = 3 * cols.len();
+    let mut lane = [0f32; N];
+    for (i, col) in cols.iter().flatten().enumerate() {
+        col.store(&mut lane);
+        for (j, x) in lane.iter().enumerate().take(lanes) {
+            out[c * j + i] = *x;
+        }
+    }
+}
+
+/// Status codes and summary counts of a tile (see [`lane_statuses`]).
+#[inline(always)]
+fn tile_statuses<L: Lanes<N>, const N: usize>(
+    g: &kernel::Guards<L::Mask>,
+    oor: L::Mask,
+    mirrored: L::Mask,
+    lanes: usize,
+    status: &mut [Status],
+    sum: &mut Summary,
+) -> u32 {
+    let bits = [g.non_finite, g.positions, g.uvs, oor, mirrored].map(L::bits);
+    lane_statuses(bits, lanes, status, sum)
+}
+
+/// Frames of triangles `first .. first + out.len()` on lanes `L`, tile by
+/// tile, with ordinary stores: the same kernel call, statuses and scalar
+/// recomputation as the AVX2 driver.
+#[inline(always)]
+pub(super) fn frames_tiles<L: Lanes<N>, const N: usize>(
+    mesh: &MeshView<f32>,
+    first: usize,
+    fo: &FrameOptions,
+    out: &mut [[[f32; 3]; 3]],
+    status: &mut [Status],
+) -> Result<Summary, BatchError> {
+    assert!(out.len() == status.len() && N <= 32);
+    let depth = fo.depth_factor::<f32>().map(|d| L::splat(d as f64));
+    let vector = fo.mode == Mode::Vector;
+    let mut sum = Summary::default();
+    let count = status.len();
+    let mut i = 0;
+    while i < count {
+        let lanes = (count - i).min(N);
+        let (p, c) = L::gather(mesh, first + i, lanes)?;
+        let r = kernel::frame(&p, &c, fo.rule, depth, vector);
+        let o = &mut out[i..i + lanes];
+        write_records::<L, N>(&r.matrix, lanes, o.as_flattened_mut().as_flattened_mut());
+        let st = &mut status[i..i + lanes];
+        let bad = tile_statuses::<L, N>(&r.guards, r.out_of_range, r.mirrored, lanes, st, &mut sum);
+        redo_frames(mesh, first + i, fo, bad, st, o);
+        i += lanes;
+    }
+    Ok(sum)
+}
+
+/// Light directions of triangles `first .. first + status.len()` on lanes
+/// `L` (`out`: `list.len()` per triangle): the same sequence as the scalar
+/// driver's `scalar_lights_one`, lane-wise.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(super) fn lights_tiles<L: Lanes<N>, const N: usize>(
+    mesh: &MeshView<f32>,
+    first: usize,
+    fo: &FrameOptions,
+    list: &[[f32; 3]],
+    point: bool,
+    strategy: LightStrategy,
+    out: &mut [[f32; 3]],
+    status: &mut [Status],
+) -> Result<Summary, BatchError> {
+    let n = list.len();
+    assert!(out.len() == status.len() * n && N <= 32);
+    let depth = fo.depth_factor::<f32>().map(|d| L::splat(d as f64));
+    let deferred = strategy == LightStrategy::Deferred;
+    let vector = fo.mode == Mode::Vector;
+    let given: Vec<[L; 3]> = list.iter().map(|l| l.map(|x| L::splat(x as f64))).collect();
+    let mut dirs = given.clone();
+    let mut res = vec![[L::splat(0.0); 3]; n];
+    let mut scratch = vec![[0f32; 3]; n];
+    let mut sum = Summary::default();
+    let count = status.len();
+    let mut i = 0;
+    while i < count {
+        let lanes = (count - i).min(N);
+        let (p, c) = L::gather(mesh, first + i, lanes)?;
+        if point {
+            kernel::point_directions(&p, &given, &mut dirs);
+        }
+        let r = kernel::lights(&p, &c, fo.rule, depth, vector, deferred, &dirs, &mut res);
+        let o = &mut out[i * n..(i + lanes) * n];
+        write_records::<L, N>(&res, lanes, o.as_flattened_mut());
+        let st = &mut status[i..i + lanes];
+        let bad = tile_statuses::<L, N>(&r.guards, r.out_of_range, r.mirrored, lanes, st, &mut sum);
+        redo_lights(mesh, first + i, fo, list, point, strategy, &mut scratch, bad, st, o);
+        i += lanes;
+    }
+    Ok(sum)
 }
