@@ -192,17 +192,17 @@ unsafe fn gather_at(pp: *const f32, up: *const f32, ix: impl Fn(usize, usize) ->
     // closure may stay out of line, and arrays filled in a loop may stay
     // on the stack.)
     macro_rules! row {
-        ($j:expr, $k:expr) => {
+        ($i:expr) => {
             // 16 bytes from vertex i: its xyz and the next vertex's x.
-            _mm_loadu_ps(pp.add(3 * ix($j, $k)))
+            _mm_loadu_ps(pp.add(3 * $i))
         };
     }
     macro_rules! pair {
-        ($j:expr, $k:expr) => {
-            // uv of triangles j and j + 1.
+        ($a:expr, $b:expr) => {
+            // uv of vertices a and b.
             _mm_castpd_ps(_mm_loadh_pd(
-                _mm_load_sd(up.add(2 * ix($j, $k)).cast::<f64>()),
-                up.add(2 * ix($j + 1, $k)).cast::<f64>(),
+                _mm_load_sd(up.add(2 * $a).cast::<f64>()),
+                up.add(2 * $b).cast::<f64>(),
             ))
         };
     }
@@ -217,20 +217,32 @@ unsafe fn gather_at(pp: *const f32, up: *const f32, ix: impl Fn(usize, usize) ->
             )
         };
     }
+    // Corner k of triangles 4b .. 4b + 3: each index read once, for its
+    // position row and its uv (the pairs 4b, 4b + 1 and 4b + 2, 4b + 3).
+    macro_rules! block {
+        ($b:expr, $k:expr) => {{
+            let i = [ix(4 * $b, $k), ix(4 * $b + 1, $k), ix(4 * $b + 2, $k), ix(4 * $b + 3, $k)];
+            ([row!(i[0]), row!(i[1]), row!(i[2]), row!(i[3])], pair!(i[0], i[1]), pair!(i[2], i[3]))
+        }};
+    }
     macro_rules! corner {
         ($k:expr) => {{
+            let (r0, a0, b0) = block!(0, $k);
+            let (r1, a1, b1) = block!(1, $k);
+            let (r2, a2, b2) = block!(2, $k);
+            let (r3, a3, b3) = block!(3, $k);
             // y[q], block b: triangle 4b + q.
-            let y0 = quad!(row!(0, $k), row!(4, $k), row!(8, $k), row!(12, $k));
-            let y1 = quad!(row!(1, $k), row!(5, $k), row!(9, $k), row!(13, $k));
-            let y2 = quad!(row!(2, $k), row!(6, $k), row!(10, $k), row!(14, $k));
-            let y3 = quad!(row!(3, $k), row!(7, $k), row!(11, $k), row!(15, $k));
+            let y0 = quad!(r0[0], r1[0], r2[0], r3[0]);
+            let y1 = quad!(r0[1], r1[1], r2[1], r3[1]);
+            let y2 = quad!(r0[2], r1[2], r2[2], r3[2]);
+            let y3 = quad!(r0[3], r1[3], r2[3], r3[3]);
             let t0 = _mm512_unpacklo_ps(y0, y1);
             let t1 = _mm512_unpackhi_ps(y0, y1);
             let t2 = _mm512_unpacklo_ps(y2, y3);
             let t3 = _mm512_unpackhi_ps(y2, y3);
             // ua, block b: uv of triangles 4b, 4b + 1; ub: 4b + 2, 4b + 3.
-            let ua = quad!(pair!(0, $k), pair!(4, $k), pair!(8, $k), pair!(12, $k));
-            let ub = quad!(pair!(2, $k), pair!(6, $k), pair!(10, $k), pair!(14, $k));
+            let ua = quad!(a0, a1, a2, a3);
+            let ub = quad!(b0, b1, b2, b3);
             (
                 [
                     F32x16(_mm512_shuffle_ps::<0x44>(t0, t2)),
