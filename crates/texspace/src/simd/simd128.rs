@@ -6,7 +6,7 @@
 //! scalar kernel's results bit for bit. (NaN payloads may differ between
 //! engines, but no NaN reaches the output: such lanes take the fallback.)
 
-use super::tile::{frames_tiles, lights_tiles, Lanes};
+use super::tile::{frames_tiles, gather_lanes, lights_tiles, write_records, Lanes};
 use crate::frame::{FrameOptions, LightStrategy, Status};
 use crate::scalar::{Mask, Scalar};
 use crate::view::{BatchError, MeshView, Summary};
@@ -93,6 +93,84 @@ impl Scalar for F32x4 {
 }
 
 impl Lanes<4> for F32x4 {
+    /// A full tile whose indices are all below `v − 1` loads each corner's
+    /// position as one 16-byte vector (its xyz and the next vertex's x) and
+    /// its uv as one 8-byte load, and transposes them with shuffles; other
+    /// tiles take the checked stack gather, which names a bad index.
+    #[inline(always)]
+    #[allow(clippy::type_complexity)]
+    fn gather(mesh: &MeshView<f32>, t0: usize, n: usize) -> Result<([[Self; 3]; 3], [[Self; 2]; 3]), BatchError> {
+        let v = mesh.positions.len();
+        let ix: [[usize; 3]; 4] = match (n == 4 && v >= 2, mesh.indices) {
+            (true, Some(all)) => {
+                let t = &all[t0..t0 + 4];
+                let lim = (v - 2) as u64;
+                if t.iter().flatten().any(|&i| i as u64 > lim) {
+                    return gather_slow(mesh, t0, n);
+                }
+                [0, 1, 2, 3].map(|j| t[j].map(|i| i as usize))
+            }
+            (true, None) if 3 * (t0 + 4) < v => [0, 1, 2, 3].map(|j| [0, 1, 2].map(|k| 3 * (t0 + j) + k)),
+            _ => return gather_slow(mesh, t0, n),
+        };
+        let pp = mesh.positions.as_ptr().cast::<f32>();
+        let up = mesh.uvs.as_ptr().cast::<f32>();
+        let mut p = [[F32x4(f32x4_splat(0.0)); 3]; 3];
+        let mut c = [[F32x4(f32x4_splat(0.0)); 2]; 3];
+        for k in 0..3 {
+            // SAFETY: every index is < v − 1, so the 16 bytes from vertex i
+            // (its xyz and the next vertex's x) and the 8 bytes of uv i lie
+            // inside the arrays (wasm loads are unaligned).
+            let (r, u) = unsafe {
+                (
+                    [0, 1, 2, 3].map(|j| v128_load(pp.add(3 * ix[j][k]).cast::<v128>())),
+                    [0, 1, 2, 3].map(|j| v128_load64_zero(up.add(2 * ix[j][k]).cast::<u64>())),
+                )
+            };
+            // x0 x1 y0 y1, x2 x3 y2 y3, z0 z1 . ., z2 z3 . .
+            let a = i32x4_shuffle::<0, 4, 1, 5>(r[0], r[1]);
+            let b = i32x4_shuffle::<0, 4, 1, 5>(r[2], r[3]);
+            let e = i32x4_shuffle::<2, 6, 3, 7>(r[0], r[1]);
+            let f = i32x4_shuffle::<2, 6, 3, 7>(r[2], r[3]);
+            p[k] = [
+                F32x4(i32x4_shuffle::<0, 1, 4, 5>(a, b)),
+                F32x4(i32x4_shuffle::<2, 3, 6, 7>(a, b)),
+                F32x4(i32x4_shuffle::<0, 1, 4, 5>(e, f)),
+            ];
+            // s0 t0 s1 t1, s2 t2 s3 t3
+            let g = i32x4_shuffle::<0, 1, 4, 5>(u[0], u[1]);
+            let h = i32x4_shuffle::<0, 1, 4, 5>(u[2], u[3]);
+            c[k] = [F32x4(i32x4_shuffle::<0, 2, 4, 6>(g, h)), F32x4(i32x4_shuffle::<1, 3, 5, 7>(g, h))];
+        }
+        Ok((p, c))
+    }
+    /// A full tile: columns 0–3 and 4–7 by two 4×4 shuffle transposes and
+    /// two 16-byte stores per record, column 8 by a lane store.
+    #[inline(always)]
+    fn write_frames(m: &[[Self; 3]; 3], lanes: usize, out: &mut [[[f32; 3]; 3]]) {
+        if lanes < 4 {
+            return write_records::<Self, 4>(m, lanes, out.as_flattened_mut().as_flattened_mut());
+        }
+        let col = |i: usize| m[i / 3][i % 3].0;
+        let lo = transpose4([col(0), col(1), col(2), col(3)]);
+        let hi = transpose4([col(4), col(5), col(6), col(7)]);
+        let last = col(8);
+        let dst = out[..4].as_flattened_mut().as_flattened_mut();
+        let last = [
+            f32x4_extract_lane::<0>(last),
+            f32x4_extract_lane::<1>(last),
+            f32x4_extract_lane::<2>(last),
+            f32x4_extract_lane::<3>(last),
+        ];
+        for j in 0..4 {
+            // SAFETY: record j is dst[9j .. 9j + 9], inside the 36 floats.
+            unsafe {
+                v128_store(dst.as_mut_ptr().add(9 * j).cast::<v128>(), lo[j]);
+                v128_store(dst.as_mut_ptr().add(9 * j + 4).cast::<v128>(), hi[j]);
+            }
+            dst[9 * j + 8] = last[j];
+        }
+    }
     #[inline(always)]
     fn load(a: &[f32; 4]) -> Self {
         // SAFETY: reads exactly the 16 bytes of `a` (unaligned load).
@@ -107,6 +185,30 @@ impl Lanes<4> for F32x4 {
     fn bits(m: M32x4) -> u32 {
         i32x4_bitmask(m.0) as u32
     }
+}
+
+/// `out[j]` lane `i` = `r[i]` lane `j`.
+#[inline(always)]
+fn transpose4(r: [v128; 4]) -> [v128; 4] {
+    let a = i32x4_shuffle::<0, 4, 1, 5>(r[0], r[1]);
+    let b = i32x4_shuffle::<0, 4, 1, 5>(r[2], r[3]);
+    let e = i32x4_shuffle::<2, 6, 3, 7>(r[0], r[1]);
+    let f = i32x4_shuffle::<2, 6, 3, 7>(r[2], r[3]);
+    [
+        i32x4_shuffle::<0, 1, 4, 5>(a, b),
+        i32x4_shuffle::<2, 3, 6, 7>(a, b),
+        i32x4_shuffle::<0, 1, 4, 5>(e, f),
+        i32x4_shuffle::<2, 3, 6, 7>(e, f),
+    ]
+}
+
+/// The checked stack gather (the trait's default), for tails, tiles that
+/// touch the last vertex and bad indices.
+#[inline(always)]
+#[allow(clippy::type_complexity)]
+fn gather_slow(mesh: &MeshView<f32>, t0: usize, n: usize) -> Result<([[F32x4; 3]; 3], [[F32x4; 2]; 3]), BatchError> {
+    let (gp, gc) = gather_lanes::<4>(mesh, t0, n)?;
+    Ok((gp.map(|k| k.map(|d| F32x4::load(&d))), gc.map(|k| k.map(|d| F32x4::load(&d)))))
 }
 
 /// Frames on the SIMD128 lanes (see [`super::frames_chunk`]).

@@ -163,6 +163,13 @@ pub(super) trait Lanes<const N: usize>: Scalar {
     fn store(self, a: &mut [f32; N]);
     /// Bit `j` set where lane `j` of `m` is.
     fn bits(m: Self::Mask) -> u32;
+    /// A tile's frames `m` (lanes `0 .. lanes`) as row-major records of
+    /// nine floats. May be overridden by a register transpose; it must give
+    /// what the default gives.
+    #[inline(always)]
+    fn write_frames(m: &[[Self; 3]; 3], lanes: usize, out: &mut [[[f32; 3]; 3]]) {
+        write_records::<Self, N>(m, lanes, out.as_flattened_mut().as_flattened_mut());
+    }
     /// The corners of triangles `t0 .. t0 + n` (`n ≤ N`, unused lanes
     /// repeating the last) in lane order: `p[k][d]` is coordinate `d` of
     /// corner `k`. An index out of range is the error naming the triangle.
@@ -187,7 +194,7 @@ pub(super) trait Lanes<const N: usize>: Scalar {
 /// Lane vectors `cols[i / 3][i % 3]` (`C = 3·cols.len()` of them) as
 /// `lanes` row-major records of `C` floats: `out[C·j + i] = col(i)[j]`.
 #[inline(always)]
-fn write_records<L: Lanes<N>, const N: usize>(cols: &[[L; 3]], lanes: usize, out: &mut [f32]) {
+pub(super) fn write_records<L: Lanes<N>, const N: usize>(cols: &[[L; 3]], lanes: usize, out: &mut [f32]) {
     let c = 3 * cols.len();
     let mut lane = [0f32; N];
     for (i, col) in cols.iter().flatten().enumerate() {
@@ -234,7 +241,7 @@ pub(super) fn frames_tiles<L: Lanes<N>, const N: usize>(
         let (p, c) = L::gather(mesh, first + i, lanes)?;
         let r = kernel::frame(&p, &c, fo.rule, depth, vector);
         let o = &mut out[i..i + lanes];
-        write_records::<L, N>(&r.matrix, lanes, o.as_flattened_mut().as_flattened_mut());
+        L::write_frames(&r.matrix, lanes, o);
         let st = &mut status[i..i + lanes];
         let bad = tile_statuses::<L, N>(&r.guards, r.out_of_range, r.mirrored, lanes, st, &mut sum);
         redo_frames(mesh, first + i, fo, bad, st, o);
