@@ -5,7 +5,7 @@
 //! multiply-add here (Rust never contracts `a * b + c`), so the lanes give
 //! the scalar kernel's results bit for bit.
 
-use super::tile::{frames_tiles, lights_tiles, Lanes};
+use super::tile::{frames_tiles, full_tile_indices, gather_checked, lights_tiles, write_records, Lanes};
 use crate::frame::{FrameOptions, LightStrategy, Status};
 use crate::scalar::{Mask, Scalar};
 use crate::view::{BatchError, MeshView, Summary};
@@ -98,7 +98,116 @@ impl Scalar for F32x4 {
     }
 }
 
+/// `[f(0), f(1), f(2), f(3)]`, written out (an array `map` may stay out
+/// of line).
+macro_rules! quad {
+    (|$j:ident| $e:expr) => {
+        [
+            {
+                let $j = 0;
+                $e
+            },
+            {
+                let $j = 1;
+                $e
+            },
+            {
+                let $j = 2;
+                $e
+            },
+            {
+                let $j = 3;
+                $e
+            },
+        ]
+    };
+}
+
+/// Lanes 0, 1 of `a` then 0, 1 of `b`.
+#[inline(always)]
+#[allow(unused_unsafe)]
+fn low_halves(a: float32x4_t, b: float32x4_t) -> float32x4_t {
+    unsafe { vreinterpretq_f32_f64(vzip1q_f64(vreinterpretq_f64_f32(a), vreinterpretq_f64_f32(b))) }
+}
+
+/// Lanes 2, 3 of `a` then 2, 3 of `b`.
+#[inline(always)]
+#[allow(unused_unsafe)]
+fn high_halves(a: float32x4_t, b: float32x4_t) -> float32x4_t {
+    unsafe { vreinterpretq_f32_f64(vzip2q_f64(vreinterpretq_f64_f32(a), vreinterpretq_f64_f32(b))) }
+}
+
+/// `out[j]` lane `i` = `r[i]` lane `j`.
+#[inline(always)]
+#[allow(unused_unsafe)]
+fn transpose4(r: [float32x4_t; 4]) -> [float32x4_t; 4] {
+    unsafe {
+        let a = vzip1q_f32(r[0], r[1]);
+        let b = vzip1q_f32(r[2], r[3]);
+        let e = vzip2q_f32(r[0], r[1]);
+        let f = vzip2q_f32(r[2], r[3]);
+        [low_halves(a, b), high_halves(a, b), low_halves(e, f), high_halves(e, f)]
+    }
+}
+
 impl Lanes<4> for F32x4 {
+    /// A full tile whose indices are all below `v − 1` loads each corner's
+    /// position as one 16-byte vector (its xyz and the next vertex's x) and
+    /// its uv as one 8-byte load, and transposes them with zips; other
+    /// tiles take the checked stack gather, which names a bad index.
+    #[inline(always)]
+    #[allow(clippy::type_complexity, unused_unsafe)]
+    fn gather(mesh: &MeshView<f32>, t0: usize, n: usize) -> Result<([[Self; 3]; 3], [[Self; 2]; 3]), BatchError> {
+        let Some(ix) = full_tile_indices::<4>(mesh, t0, n) else {
+            return gather_checked::<Self, 4>(mesh, t0, n);
+        };
+        let pp = mesh.positions.as_ptr().cast::<f32>();
+        let up = mesh.uvs.as_ptr().cast::<f32>();
+        let zero = F32x4::splat(0.0);
+        let (mut p, mut c) = ([[zero; 3]; 3], [[zero; 2]; 3]);
+        for k in 0..3 {
+            // SAFETY: every index is < v − 1, so the 16 bytes from vertex i
+            // (its xyz and the next vertex's x) and the 8 bytes of uv i lie
+            // inside the arrays; NEON loads need no alignment.
+            unsafe {
+                let r = quad!(|j| vld1q_f32(pp.add(3 * ix[j][k])));
+                let u = quad!(|j| vld1_f32(up.add(2 * ix[j][k])));
+                // x0 x1 y0 y1, x2 x3 y2 y3, z0 z1 . ., z2 z3 . .
+                let a = vzip1q_f32(r[0], r[1]);
+                let b = vzip1q_f32(r[2], r[3]);
+                let e = vzip2q_f32(r[0], r[1]);
+                let f = vzip2q_f32(r[2], r[3]);
+                p[k] = [F32x4(low_halves(a, b)), F32x4(high_halves(a, b)), F32x4(low_halves(e, f))];
+                // s0 t0 s1 t1, s2 t2 s3 t3
+                let g = vcombine_f32(u[0], u[1]);
+                let h = vcombine_f32(u[2], u[3]);
+                c[k] = [F32x4(vuzp1q_f32(g, h)), F32x4(vuzp2q_f32(g, h))];
+            }
+        }
+        Ok((p, c))
+    }
+    /// A full tile: columns 0–3 and 4–7 by two 4×4 transposes and two
+    /// 16-byte stores per record, column 8 by a lane store.
+    #[inline(always)]
+    fn write_frames(m: &[[Self; 3]; 3], lanes: usize, out: &mut [[[f32; 3]; 3]]) {
+        if lanes < 4 {
+            return write_records::<Self, 4>(m, lanes, out.as_flattened_mut().as_flattened_mut());
+        }
+        let col = |i: usize| m[i / 3][i % 3].0;
+        let lo = transpose4([col(0), col(1), col(2), col(3)]);
+        let hi = transpose4([col(4), col(5), col(6), col(7)]);
+        let mut last = [0f32; 4];
+        F32x4(col(8)).store(&mut last);
+        let dst = out[..4].as_flattened_mut().as_flattened_mut();
+        for j in 0..4 {
+            // SAFETY: record j is dst[9j .. 9j + 9], inside the 36 floats.
+            unsafe {
+                vst1q_f32(dst.as_mut_ptr().add(9 * j), lo[j]);
+                vst1q_f32(dst.as_mut_ptr().add(9 * j + 4), hi[j]);
+            }
+            dst[9 * j + 8] = last[j];
+        }
+    }
     #[inline(always)]
     fn load(a: &[f32; 4]) -> Self {
         // SAFETY: reads exactly the 4 floats of `a`.

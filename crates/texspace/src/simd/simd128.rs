@@ -6,7 +6,7 @@
 //! scalar kernel's results bit for bit. (NaN payloads may differ between
 //! engines, but no NaN reaches the output: such lanes take the fallback.)
 
-use super::tile::{frames_tiles, gather_lanes, lights_tiles, write_records, Lanes};
+use super::tile::{frames_tiles, full_tile_indices, gather_checked, lights_tiles, write_records, Lanes};
 use crate::frame::{FrameOptions, LightStrategy, Status};
 use crate::scalar::{Mask, Scalar};
 use crate::view::{BatchError, MeshView, Summary};
@@ -22,6 +22,31 @@ pub(super) struct F32x4(v128);
 #[derive(Clone, Copy, Debug)]
 #[repr(transparent)]
 pub(super) struct M32x4(v128);
+
+/// `[f(0), f(1), f(2), f(3)]`, written out (an array `map` may stay out
+/// of line).
+macro_rules! quad {
+    (|$j:ident| $e:expr) => {
+        [
+            {
+                let $j = 0;
+                $e
+            },
+            {
+                let $j = 1;
+                $e
+            },
+            {
+                let $j = 2;
+                $e
+            },
+            {
+                let $j = 3;
+                $e
+            },
+        ]
+    };
+}
 
 macro_rules! binop {
     ($tr:ident, $f:ident, $t:ident, $intr:ident) => {
@@ -100,18 +125,8 @@ impl Lanes<4> for F32x4 {
     #[inline(always)]
     #[allow(clippy::type_complexity)]
     fn gather(mesh: &MeshView<f32>, t0: usize, n: usize) -> Result<([[Self; 3]; 3], [[Self; 2]; 3]), BatchError> {
-        let v = mesh.positions.len();
-        let ix: [[usize; 3]; 4] = match (n == 4 && v >= 2, mesh.indices) {
-            (true, Some(all)) => {
-                let t = &all[t0..t0 + 4];
-                let lim = (v - 2) as u64;
-                if t.iter().flatten().any(|&i| i as u64 > lim) {
-                    return gather_slow(mesh, t0, n);
-                }
-                [0, 1, 2, 3].map(|j| t[j].map(|i| i as usize))
-            }
-            (true, None) if 3 * (t0 + 4) < v => [0, 1, 2, 3].map(|j| [0, 1, 2].map(|k| 3 * (t0 + j) + k)),
-            _ => return gather_slow(mesh, t0, n),
+        let Some(ix) = full_tile_indices::<4>(mesh, t0, n) else {
+            return gather_checked::<Self, 4>(mesh, t0, n);
         };
         let pp = mesh.positions.as_ptr().cast::<f32>();
         let up = mesh.uvs.as_ptr().cast::<f32>();
@@ -123,8 +138,8 @@ impl Lanes<4> for F32x4 {
             // inside the arrays (wasm loads are unaligned).
             let (r, u) = unsafe {
                 (
-                    [0, 1, 2, 3].map(|j| v128_load(pp.add(3 * ix[j][k]).cast::<v128>())),
-                    [0, 1, 2, 3].map(|j| v128_load64_zero(up.add(2 * ix[j][k]).cast::<u64>())),
+                    quad!(|j| v128_load(pp.add(3 * ix[j][k]).cast::<v128>())),
+                    quad!(|j| v128_load64_zero(up.add(2 * ix[j][k]).cast::<u64>())),
                 )
             };
             // x0 x1 y0 y1, x2 x3 y2 y3, z0 z1 . ., z2 z3 . .
@@ -200,15 +215,6 @@ fn transpose4(r: [v128; 4]) -> [v128; 4] {
         i32x4_shuffle::<0, 1, 4, 5>(e, f),
         i32x4_shuffle::<2, 3, 6, 7>(e, f),
     ]
-}
-
-/// The checked stack gather (the trait's default), for tails, tiles that
-/// touch the last vertex and bad indices.
-#[inline(always)]
-#[allow(clippy::type_complexity)]
-fn gather_slow(mesh: &MeshView<f32>, t0: usize, n: usize) -> Result<([[F32x4; 3]; 3], [[F32x4; 2]; 3]), BatchError> {
-    let (gp, gc) = gather_lanes::<4>(mesh, t0, n)?;
-    Ok((gp.map(|k| k.map(|d| F32x4::load(&d))), gc.map(|k| k.map(|d| F32x4::load(&d)))))
 }
 
 /// Frames on the SIMD128 lanes (see [`super::frames_chunk`]).

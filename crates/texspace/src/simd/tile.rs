@@ -51,7 +51,14 @@ pub(super) fn lane_statuses(
     let bad = nf | pos | uvs | oor;
     sum.triangles += lanes;
     if bad == 0 {
-        status[..lanes].fill(Status::OK);
+        // (A fixed length for the full tiles of each width: one or two
+        // stores in line, where a variable-length fill calls `memset`.)
+        match lanes {
+            16 => status[..16].copy_from_slice(&[Status::OK; 16]),
+            8 => status[..8].copy_from_slice(&[Status::OK; 8]),
+            4 => status[..4].copy_from_slice(&[Status::OK; 4]),
+            _ => status[..lanes].fill(Status::OK),
+        }
         sum.ok += lanes;
         sum.mirrored += mir.count_ones() as usize;
         return 0;
@@ -176,19 +183,69 @@ pub(super) trait Lanes<const N: usize>: Scalar {
     #[inline(always)]
     #[allow(clippy::type_complexity)]
     fn gather(mesh: &MeshView<f32>, t0: usize, n: usize) -> Result<([[Self; 3]; 3], [[Self; 2]; 3]), BatchError> {
-        let (gp, gc) = gather_lanes::<N>(mesh, t0, n)?;
-        let mut p = [[Self::splat(0.0); 3]; 3];
-        let mut c = [[Self::splat(0.0); 2]; 3];
-        for k in 0..3 {
-            for d in 0..3 {
-                p[k][d] = Self::load(&gp[k][d]);
-            }
-            for d in 0..2 {
-                c[k][d] = Self::load(&gc[k][d]);
-            }
-        }
-        Ok((p, c))
+        gather_checked::<Self, N>(mesh, t0, n)
     }
+}
+
+/// The corner indices of the full tile of `N` triangles at `t0`, when
+/// every one is below `v − 1` (so that a 16-byte load from a vertex's
+/// position, its xyz and the next vertex's x, stays inside the array):
+/// `ix[j][k]` is corner `k` of lane `j`. `None` for a short tile or one
+/// touching the last vertex or an index out of range (the caller then
+/// takes the checked gather, which names a bad index).
+#[inline(always)]
+pub(super) fn full_tile_indices<const N: usize>(mesh: &MeshView<f32>, t0: usize, n: usize) -> Option<[[usize; 3]; N]> {
+    let v = mesh.positions.len();
+    if n < N || v < 2 {
+        return None;
+    }
+    // (Plain loops: an array `map` or `from_fn` may stay out of line.)
+    let mut ix = [[0usize; 3]; N];
+    match mesh.indices {
+        Some(all) => {
+            let t = &all[t0..t0 + N];
+            let lim = (v - 2) as u64;
+            let mut bad = false;
+            for (o, c) in ix.iter_mut().zip(t) {
+                for k in 0..3 {
+                    bad |= c[k] as u64 > lim;
+                    o[k] = c[k] as usize;
+                }
+            }
+            (!bad).then_some(ix)
+        }
+        None if 3 * (t0 + N) < v => {
+            for (j, o) in ix.iter_mut().enumerate() {
+                for k in 0..3 {
+                    o[k] = 3 * (t0 + j) + k;
+                }
+            }
+            Some(ix)
+        }
+        None => None,
+    }
+}
+
+/// The checked stack gather (the default of [`Lanes::gather`]).
+#[inline(always)]
+#[allow(clippy::type_complexity)]
+pub(super) fn gather_checked<L: Lanes<N>, const N: usize>(
+    mesh: &MeshView<f32>,
+    t0: usize,
+    n: usize,
+) -> Result<([[L; 3]; 3], [[L; 2]; 3]), BatchError> {
+    let (gp, gc) = gather_lanes::<N>(mesh, t0, n)?;
+    let mut p = [[L::splat(0.0); 3]; 3];
+    let mut c = [[L::splat(0.0); 2]; 3];
+    for k in 0..3 {
+        for d in 0..3 {
+            p[k][d] = L::load(&gp[k][d]);
+        }
+        for d in 0..2 {
+            c[k][d] = L::load(&gc[k][d]);
+        }
+    }
+    Ok((p, c))
 }
 
 /// Lane vectors `cols[i / 3][i % 3]` (`C = 3·cols.len()` of them) as
