@@ -280,9 +280,9 @@ pub(crate) fn frames_chunk(
             unsafe { avx2::frames_chunk(stream, mesh, first, fo, out, status) }
         }
         #[cfg(all(target_arch = "aarch64", target_feature = "neon"))]
-        Backend::Neon => neon::frames_chunk(mesh, first, fo, out, status),
+        Backend::Neon => tile::frames_tiles::<neon::F32x4, 4>(mesh, first, fo, out, status),
         #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
-        Backend::Simd128 => simd128::frames_chunk(mesh, first, fo, out, status),
+        Backend::Simd128 => tile::frames_tiles::<simd128::F32x4, 4>(mesh, first, fo, out, status),
         b => {
             let _ = (stream, mesh, first, fo);
             unreachable!("the {} backend is not resolved on this target", b.name())
@@ -322,9 +322,13 @@ pub(crate) fn lights_chunk(
             unsafe { avx2::lights_chunk(stream, mesh, first, fo, list, point, strategy, out, status) }
         }
         #[cfg(all(target_arch = "aarch64", target_feature = "neon"))]
-        Backend::Neon => neon::lights_chunk(mesh, first, fo, list, point, strategy, out, status),
+        Backend::Neon => {
+            tile::lights_tiles::<neon::F32x4, 4>(mesh, first, fo, list, point, strategy, out, status)
+        }
         #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
-        Backend::Simd128 => simd128::lights_chunk(mesh, first, fo, list, point, strategy, out, status),
+        Backend::Simd128 => {
+            tile::lights_tiles::<simd128::F32x4, 4>(mesh, first, fo, list, point, strategy, out, status)
+        }
         b => {
             let _ = (stream, mesh, first, fo, list, point, strategy);
             unreachable!("the {} backend is not resolved on this target", b.name())

@@ -5,10 +5,9 @@
 //! multiply-add here (Rust never contracts `a * b + c`), so the lanes give
 //! the scalar kernel's results bit for bit.
 
-use super::tile::{frames_tiles, full_tile_indices, gather_checked, lights_tiles, write_records, Lanes};
-use crate::frame::{FrameOptions, LightStrategy, Status};
+use super::tile::{full_tile_indices, gather_checked, write_records, Lanes};
 use crate::scalar::{Mask, Scalar};
-use crate::view::{BatchError, MeshView, Summary};
+use crate::view::{BatchError, MeshView};
 use core::arch::aarch64::*;
 use core::ops::{Add, BitAnd, BitOr, Div, Mul, Not, Sub};
 
@@ -226,30 +225,4 @@ impl Lanes<4> for F32x4 {
         // SAFETY: reads the 4 words of `WEIGHTS`.
         unsafe { vaddvq_u32(vandq_u32(m.0, vld1q_u32(WEIGHTS.as_ptr()))) }
     }
-}
-
-/// Frames on the NEON lanes (see [`super::frames_chunk`]).
-pub(super) fn frames_chunk(
-    mesh: &MeshView<f32>,
-    first: usize,
-    fo: &FrameOptions,
-    out: &mut [[[f32; 3]; 3]],
-    status: &mut [Status],
-) -> Result<Summary, BatchError> {
-    frames_tiles::<F32x4, 4>(mesh, first, fo, out, status)
-}
-
-/// Light directions on the NEON lanes (see [`super::lights_chunk`]).
-#[allow(clippy::too_many_arguments)]
-pub(super) fn lights_chunk(
-    mesh: &MeshView<f32>,
-    first: usize,
-    fo: &FrameOptions,
-    list: &[[f32; 3]],
-    point: bool,
-    strategy: LightStrategy,
-    out: &mut [[f32; 3]],
-    status: &mut [Status],
-) -> Result<Summary, BatchError> {
-    lights_tiles::<F32x4, 4>(mesh, first, fo, list, point, strategy, out, status)
 }

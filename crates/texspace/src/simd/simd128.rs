@@ -6,10 +6,9 @@
 //! scalar kernel's results bit for bit. (NaN payloads may differ between
 //! engines, but no NaN reaches the output: such lanes take the fallback.)
 
-use super::tile::{frames_tiles, full_tile_indices, gather_checked, lights_tiles, write_records, Lanes};
-use crate::frame::{FrameOptions, LightStrategy, Status};
+use super::tile::{full_tile_indices, gather_checked, write_records, Lanes};
 use crate::scalar::{Mask, Scalar};
-use crate::view::{BatchError, MeshView, Summary};
+use crate::view::{BatchError, MeshView};
 use core::arch::wasm32::*;
 use core::ops::{Add, BitAnd, BitOr, Div, Mul, Not, Sub};
 
@@ -215,30 +214,4 @@ fn transpose4(r: [v128; 4]) -> [v128; 4] {
         i32x4_shuffle::<0, 1, 4, 5>(e, f),
         i32x4_shuffle::<2, 3, 6, 7>(e, f),
     ]
-}
-
-/// Frames on the SIMD128 lanes (see [`super::frames_chunk`]).
-pub(super) fn frames_chunk(
-    mesh: &MeshView<f32>,
-    first: usize,
-    fo: &FrameOptions,
-    out: &mut [[[f32; 3]; 3]],
-    status: &mut [Status],
-) -> Result<Summary, BatchError> {
-    frames_tiles::<F32x4, 4>(mesh, first, fo, out, status)
-}
-
-/// Light directions on the SIMD128 lanes (see [`super::lights_chunk`]).
-#[allow(clippy::too_many_arguments)]
-pub(super) fn lights_chunk(
-    mesh: &MeshView<f32>,
-    first: usize,
-    fo: &FrameOptions,
-    list: &[[f32; 3]],
-    point: bool,
-    strategy: LightStrategy,
-    out: &mut [[f32; 3]],
-    status: &mut [Status],
-) -> Result<Summary, BatchError> {
-    lights_tiles::<F32x4, 4>(mesh, first, fo, list, point, strategy, out, status)
 }

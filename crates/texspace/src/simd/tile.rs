@@ -1,11 +1,12 @@
 //! The tile logic every lane width shares: where streaming stores can
 //! start, the aligned stage, status codes and summary counts from one bit
-//! per lane, the checked slow gather, the scalar recomputation of the
-//! lanes that are not OK, and the generic frames and lights drivers
-//! ([`frames_tiles`], [`lights_tiles`]) that a lane type needs only loads,
-//! stores and mask bits for (the NEON and SIMD128 lanes run them; AVX2 and
-//! AVX-512 have their own drivers with register transposes and streaming
-//! stores).
+//! per lane, the checked slow gather, the full-tile index check of the
+//! register gathers, the scalar recomputation of the lanes that are not
+//! OK, and the generic frames and lights drivers ([`frames_tiles`],
+//! [`lights_tiles`]) that a lane type needs only loads, stores and mask
+//! bits for, with optional register gather and frame writer ([`Lanes`]:
+//! the NEON and SIMD128 lanes run them; AVX2 and AVX-512 have their own
+//! drivers with wider transposes and streaming stores).
 
 // The generic drivers are not used on x86-64 (AVX2 and AVX-512 have their own).
 #![cfg_attr(target_arch = "x86_64", allow(dead_code))]
