@@ -217,8 +217,8 @@ pub(super) fn full_tile_indices<const N: usize>(mesh: &MeshView<f32>, t0: usize,
         }
         None if 3 * (t0 + N) < v => {
             for (j, o) in ix.iter_mut().enumerate() {
-                for k in 0..3 {
-                    o[k] = 3 * (t0 + j) + k;
+                for (k, x) in o.iter_mut().enumerate() {
+                    *x = 3 * (t0 + j) + k;
                 }
             }
             Some(ix)
