@@ -40,6 +40,35 @@ use crate::scalar::Real;
 use crate::view::{BatchError, MeshView, Summary};
 use core::any::TypeId;
 
+/// `[f(0), f(1), f(2), f(3)]`, written out (an array `map` may stay out
+/// of line): the 4-lane register gathers.
+#[cfg(any(
+    all(target_arch = "aarch64", target_feature = "neon"),
+    all(target_arch = "wasm32", target_feature = "simd128")
+))]
+macro_rules! quad {
+    (|$j:ident| $e:expr) => {
+        [
+            {
+                let $j = 0;
+                $e
+            },
+            {
+                let $j = 1;
+                $e
+            },
+            {
+                let $j = 2;
+                $e
+            },
+            {
+                let $j = 3;
+                $e
+            },
+        ]
+    };
+}
+
 #[cfg(target_arch = "x86_64")]
 mod avx2;
 #[cfg(target_arch = "x86_64")]

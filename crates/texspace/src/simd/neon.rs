@@ -97,31 +97,6 @@ impl Scalar for F32x4 {
     }
 }
 
-/// `[f(0), f(1), f(2), f(3)]`, written out (an array `map` may stay out
-/// of line).
-macro_rules! quad {
-    (|$j:ident| $e:expr) => {
-        [
-            {
-                let $j = 0;
-                $e
-            },
-            {
-                let $j = 1;
-                $e
-            },
-            {
-                let $j = 2;
-                $e
-            },
-            {
-                let $j = 3;
-                $e
-            },
-        ]
-    };
-}
-
 /// Lanes 0, 1 of `a` then 0, 1 of `b`.
 #[inline(always)]
 #[allow(unused_unsafe)]

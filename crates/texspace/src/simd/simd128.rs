@@ -22,31 +22,6 @@ pub(super) struct F32x4(v128);
 #[repr(transparent)]
 pub(super) struct M32x4(v128);
 
-/// `[f(0), f(1), f(2), f(3)]`, written out (an array `map` may stay out
-/// of line).
-macro_rules! quad {
-    (|$j:ident| $e:expr) => {
-        [
-            {
-                let $j = 0;
-                $e
-            },
-            {
-                let $j = 1;
-                $e
-            },
-            {
-                let $j = 2;
-                $e
-            },
-            {
-                let $j = 3;
-                $e
-            },
-        ]
-    };
-}
-
 macro_rules! binop {
     ($tr:ident, $f:ident, $t:ident, $intr:ident) => {
         impl $tr for $t {
