@@ -180,38 +180,90 @@ fn flat2<S: Copy>(v: &[S]) -> &[[S; 2]] {
     chunks
 }
 
+/// Vertex coordinates: `.npy` arrays, or a mesh file's (float32, used as
+/// they are: not copied for an f32 computation).
+enum Coords {
+    Arrays { positions: FloatArray, uvs: FloatArray },
+    Mesh { positions: Vec<[f32; 3]>, uvs: Vec<[f32; 2]> },
+}
+
+impl Coords {
+    fn is_f64(&self) -> bool {
+        matches!(self, Coords::Arrays { positions, .. } if positions.is_f64())
+    }
+    fn f32(&self) -> (std::borrow::Cow<'_, [f32]>, std::borrow::Cow<'_, [f32]>) {
+        match self {
+            Coords::Arrays { positions, uvs } => (positions.to_f32().into(), uvs.to_f32().into()),
+            Coords::Mesh { positions, uvs } => (positions.as_flattened().into(), uvs.as_flattened().into()),
+        }
+    }
+    fn f64(&self) -> (Vec<f64>, Vec<f64>) {
+        match self {
+            Coords::Arrays { positions, uvs } => (positions.to_f64(), uvs.to_f64()),
+            Coords::Mesh { positions, uvs } => {
+                (positions.as_flattened().iter().map(|&x| x as f64).collect(), uvs.as_flattened().iter().map(|&x| x as f64).collect())
+            }
+        }
+    }
+}
+
+/// Adds the counts of `b` to `a`.
+fn add_summary(a: &mut Summary, b: &Summary) {
+    a.triangles += b.triangles;
+    a.ok += b.ok;
+    a.degenerate_positions += b.degenerate_positions;
+    a.degenerate_uvs += b.degenerate_uvs;
+    a.non_finite += b.non_finite;
+    a.out_of_range += b.out_of_range;
+    a.mirrored += b.mirrored;
+}
+
+/// Triangles per call when frames are streamed to a file: 9 MiB of f32
+/// frames, in cache for the writer (below the core's streaming-store size).
+const STREAM_TRIANGLES: usize = 1 << 18;
+
 struct Inputs {
     source: PathBuf,
-    positions: FloatArray,
-    uvs: FloatArray,
+    coords: Coords,
     indices: Option<Vec<[u32; 3]>>,
     position_ids: Option<Vec<u32>>,
     lights: Option<FloatArray>,
 }
 
-fn run_typed<S: Real + npyz::AutoSerialize>(
+fn run_typed<S: Real + crate::output::NpyElem>(
     args: &FramesArgs,
     inp: &Inputs,
+    (pos, uv): (&[S], &[S]),
     outputs: &mut Outputs,
     conv: impl Fn(&FloatArray) -> Vec<S>,
 ) -> Result<Summary> {
     let opts = args.frame.batch_options()?;
-    let pos = conv(&inp.positions);
-    let uv = conv(&inp.uvs);
-    let mesh = MeshView { positions: flat3(&pos), uvs: flat2(&uv), indices: inp.indices.as_deref() };
+    let mesh = MeshView { positions: flat3(pos), uvs: flat2(uv), indices: inp.indices.as_deref() };
     let t = mesh.triangle_count().map_err(|e| anyhow::anyhow!("{}: {e}", inp.source.display()))?;
     if args.per == Some(Per::Vertex) {
         return run_vertex(args, inp, &mesh, &conv, outputs);
     }
     let mut summary = None;
     if args.out.is_some() || args.status.is_some() || args.lights.is_none() {
-        let mut m = vec![[[S::from_f64(0.0); 3]; 3]; t];
+        // Computed a bounded range at a time and streamed to the file (the
+        // whole (T, 3, 3) array is never held).
         let mut st = vec![Status::OK; t];
-        summary = Some(batch::frames(&mesh, &opts, &mut m, &mut st)?);
-        if let Some(p) = &args.out {
-            let flat: Vec<S> = m.iter().flatten().flatten().copied().collect();
-            outputs.npy(p, &[t as u64, 3, 3], &flat)?;
+        let mut m = vec![[[S::from_f64(0.0); 3]; 3]; t.min(STREAM_TRIANGLES)];
+        let mut total = Summary::default();
+        let mut pass = |sink: &mut dyn FnMut(&[S]) -> Result<()>| -> Result<()> {
+            for first in (0..t).step_by(STREAM_TRIANGLES) {
+                let n = (t - first).min(STREAM_TRIANGLES);
+                let s = batch::frames_range(&mesh, &opts, first, &mut m[..n], &mut st[first..first + n])?;
+                add_summary(&mut total, &s);
+                sink(m[..n].as_flattened().as_flattened())?;
+            }
+            Ok(())
+        };
+        match &args.out {
+            Some(p) => outputs.npy_stream::<S>(p, &[t as u64, 3, 3], |w| pass(&mut |v| w.extend(v)))?,
+            None => pass(&mut |_| Ok(()))?,
         }
+        summary = Some(total);
         if let Some(p) = &args.status {
             let codes: Vec<u8> = st.iter().map(|s| s.0).collect();
             outputs.npy(p, &[t as u64], &codes)?;
@@ -226,13 +278,12 @@ fn run_typed<S: Real + npyz::AutoSerialize>(
         let which = if args.point_lights { Lights::Point(ls) } else { Lights::Directional(ls) };
         let s = batch::lights(&mesh, &opts, which, &mut out, &mut st).map_err(|e| anyhow::anyhow!("{}: {e}", lp.path.display()))?;
         summary.get_or_insert(s);
-        let flat: Vec<S> = out.iter().flatten().copied().collect();
-        outputs.npy(op, &[t as u64, n as u64, 3], &flat)?;
+        outputs.npy(op, &[t as u64, n as u64, 3], out.as_flattened())?;
     }
     Ok(summary.unwrap_or_default())
 }
 
-fn run_vertex<S: Real + npyz::AutoSerialize>(
+fn run_vertex<S: Real + crate::output::NpyElem>(
     args: &FramesArgs,
     inp: &Inputs,
     mesh: &MeshView<S>,
@@ -326,10 +377,6 @@ fn flip_v(uvs: &mut FloatArray) {
         npy::Floats::F32(v) => v.iter_mut().skip(1).step_by(2).for_each(|x| *x = 1.0 - *x),
         npy::Floats::F64(v) => v.iter_mut().skip(1).step_by(2).for_each(|x| *x = 1.0 - *x),
     }
-}
-
-fn to_array(path: &std::path::Path, flat: Vec<f32>, cols: usize) -> FloatArray {
-    FloatArray { path: path.to_path_buf(), rows: flat.len() / cols, data: npy::Floats::F32(flat) }
 }
 
 /// `texspace frames MESH --out F.glb|F.gltf`.
@@ -429,8 +476,7 @@ pub fn run(args: &FramesArgs) -> Result<()> {
         }
         let inp = Inputs {
             source: mp.clone(),
-            positions: to_array(mp, m.positions.iter().flatten().copied().collect(), 3),
-            uvs: to_array(mp, m.uvs.iter().flatten().copied().collect(), 2),
+            coords: Coords::Mesh { positions: m.positions, uvs: m.uvs },
             indices: Some(m.indices),
             position_ids: Some(m.position_ids),
             lights,
@@ -471,7 +517,7 @@ pub fn run(args: &FramesArgs) -> Result<()> {
     if args.out.is_none() && args.status.is_none() && args.out_lights.is_none() {
         eprintln!("note: no --out, --status or --out-lights given; computing and reporting only");
     }
-    let inp = Inputs { source: ppath.clone(), positions, uvs, indices, position_ids: None, lights };
+    let inp = Inputs { source: ppath.clone(), coords: Coords::Arrays { positions, uvs }, indices, position_ids: None, lights };
     finish(args, inp, outputs)
 }
 
@@ -494,10 +540,16 @@ fn plan_outputs(args: &FramesArgs) -> Result<Outputs> {
 }
 
 fn finish(args: &FramesArgs, inp: Inputs, mut outputs: Outputs) -> Result<()> {
-    let precision = args.precision.unwrap_or(if inp.positions.is_f64() { Precision::F64 } else { Precision::F32 });
+    let precision = args.precision.unwrap_or(if inp.coords.is_f64() { Precision::F64 } else { Precision::F32 });
     let summary = match precision {
-        Precision::F32 => run_typed::<f32>(args, &inp, &mut outputs, FloatArray::to_f32),
-        Precision::F64 => run_typed::<f64>(args, &inp, &mut outputs, FloatArray::to_f64),
+        Precision::F32 => {
+            let (p, u) = inp.coords.f32();
+            run_typed::<f32>(args, &inp, (&p, &u), &mut outputs, FloatArray::to_f32)
+        }
+        Precision::F64 => {
+            let (p, u) = inp.coords.f64();
+            run_typed::<f64>(args, &inp, (&p, &u), &mut outputs, FloatArray::to_f64)
+        }
     }
     .context("texspace frames")?;
     outputs.commit()?;

@@ -23,42 +23,27 @@ pub enum Tangent {
     Texspace,
 }
 
-/// Per-corner attributes of one primitive, or why it is left as it is.
+/// Per-corner attributes of one primitive (given per corner, or per vertex
+/// of a re-indexed copy with its triangles), or why it is left as it is.
 enum Plan {
     Leave(String),
-    Set(PrimitiveGeometry, Vec<CornerAttribute>, usize),
+    Set(PrimitiveGeometry, Option<Vec<[u32; 3]>>, Vec<CornerAttribute>, usize),
 }
 
-fn corners<T: Copy>(per_vertex: &[T], tris: &[[u32; 3]]) -> Vec<T> {
-    tris.iter().flatten().map(|&v| per_vertex[v as usize]).collect()
-}
-
-/// texspace's per-vertex frames of one primitive, as corner attributes.
-fn texspace_corners(g: &PrimitiveGeometry, opts: &BatchOptions) -> Result<Vec<CornerAttribute>> {
-    let mut mesh = Mesh {
-        positions: g.positions.clone(),
-        uvs: g.uvs.clone(),
-        normals: g.normals.clone(),
-        indices: g.triangles.clone(),
-        ..Mesh::default()
-    };
+/// texspace's per-vertex frames of one primitive: the triangles over its
+/// output vertices and the attributes per output vertex (not expanded to
+/// one value per corner: the document edit reads them through the index).
+/// The geometry is lent to the computation and given back, not copied.
+fn texspace_vertices(g: PrimitiveGeometry, opts: &BatchOptions) -> (PrimitiveGeometry, Result<(Vec<[u32; 3]>, Vec<CornerAttribute>)>) {
+    let mut mesh = Mesh { positions: g.positions, uvs: g.uvs, normals: g.normals, indices: g.triangles, ..Mesh::default() };
     mesh.weld_positions();
-    let out = mesh_frames::gltf_output(&mesh, opts)?;
-    let tris = &out.mesh.indices;
-    let mut attrs = vec![CornerAttribute {
-        name: "TANGENT".into(),
-        values: AttributeValues::Vec4(corners(out.extra.tangents.as_deref().unwrap_or_default(), tris)),
-    }];
-    for c in &out.extra.custom {
-        let values = match &c.values {
-            AttributeValues::Scalar(v) => AttributeValues::Scalar(corners(v, tris)),
-            AttributeValues::Vec2(v) => AttributeValues::Vec2(corners(v, tris)),
-            AttributeValues::Vec3(v) => AttributeValues::Vec3(corners(v, tris)),
-            AttributeValues::Vec4(v) => AttributeValues::Vec4(corners(v, tris)),
-        };
-        attrs.push(CornerAttribute { name: c.name.clone(), values });
-    }
-    Ok(attrs)
+    let r = mesh_frames::vertex_output(&mesh, opts).map(|mut out| {
+        let mut attrs = vec![CornerAttribute { name: "TANGENT".into(), values: AttributeValues::Vec4(out.tangents) }];
+        attrs.extend(mesh_frames::texspace_attributes(&mut out.frames).into_iter().map(|c| CornerAttribute { name: c.name, values: c.values }));
+        (std::mem::take(&mut out.frames.indices), attrs)
+    });
+    let g = PrimitiveGeometry { positions: mesh.positions, uvs: mesh.uvs, normals: mesh.normals, tangents: g.tangents, triangles: mesh.indices };
+    (g, r)
 }
 
 fn plan(doc: &GltfDoc, info: &texspace_mesh::PrimitiveInfo, tangent: Tangent, opts: &BatchOptions) -> Result<Plan> {
@@ -77,19 +62,24 @@ fn plan(doc: &GltfDoc, info: &texspace_mesh::PrimitiveInfo, tangent: Tangent, op
     if tangent == Tangent::Keep && info.has_tangent {
         return Ok(Plan::Leave(format!("{what} has its own TANGENT; kept (--tangent mikktspace recomputes it)")));
     }
-    let g = doc.geometry(info.mesh, info.primitive, info.uv_set)?;
+    let mut g = doc.geometry(info.mesh, info.primitive, info.uv_set)?;
     if g.triangles.is_empty() {
         return Ok(Plan::Leave(format!("{what} has no triangles; left as it is")));
     }
-    let (attrs, fallback) = match tangent {
-        Tangent::Texspace => (texspace_corners(&g, opts).with_context(|| what.clone())?, 0),
+    let (index, attrs, fallback) = match tangent {
+        Tangent::Texspace => {
+            let (back, r) = texspace_vertices(g, opts);
+            g = back;
+            let (index, attrs) = r.with_context(|| what.clone())?;
+            (Some(index), attrs, 0)
+        }
         _ => {
             let n = g.normals.as_deref().unwrap_or_default();
             let t = texspace_mesh::mikktspace_corners(&g.positions, n, &g.uvs, &g.triangles);
-            (vec![CornerAttribute { name: "TANGENT".into(), values: AttributeValues::Vec4(t.corners) }], t.fallback)
+            (None, vec![CornerAttribute { name: "TANGENT".into(), values: AttributeValues::Vec4(t.corners) }], t.fallback)
         }
     };
-    Ok(Plan::Set(g, attrs, fallback))
+    Ok(Plan::Set(g, index, attrs, fallback))
 }
 
 /// Writes `input` (a glTF) to `out` with tangents added; notes on stderr.
@@ -114,8 +104,11 @@ pub fn run(input: &Path, out: &Path, tangent: Tangent, opts: &BatchOptions, outp
     for (info, p) in infos.iter().zip(plans) {
         match p? {
             Plan::Leave(note) => eprintln!("note: {note}"),
-            Plan::Set(g, attrs, fb) => {
-                let r = doc.set_corner_attributes(info.mesh, info.primitive, &g, &attrs)?;
+            Plan::Set(g, index, attrs, fb) => {
+                let r = match &index {
+                    Some(ix) => doc.set_indexed_attributes(info.mesh, info.primitive, &g, ix, &attrs)?,
+                    None => doc.set_corner_attributes(info.mesh, info.primitive, &g, &attrs)?,
+                };
                 written += 1;
                 split += r.vertices_after - r.vertices_before;
                 fallback += fb;
@@ -125,7 +118,12 @@ pub fn run(input: &Path, out: &Path, tangent: Tangent, opts: &BatchOptions, outp
     let sp = mesh_frames::spinner(format!("writing {}", out.display()));
     // Staged with the command's other outputs: external buffers and images
     // copied beside a `.gltf` first, the document last (all or none).
-    let r = doc.files(out).map_err(anyhow::Error::new).and_then(|files| files.iter().try_for_each(|(dest, data)| outputs.bytes(dest, data)));
+    // Each file streamed to its temporary piece by piece (the input's
+    // buffers and the added views are not copied into one array first).
+    let r = doc
+        .output_files(out)
+        .map_err(anyhow::Error::new)
+        .and_then(|files| files.iter().try_for_each(|f| outputs.write_with(&f.path, |w| Ok(f.write_to(w)?))));
     sp.finish_and_clear();
     r?;
     let how = match tangent {

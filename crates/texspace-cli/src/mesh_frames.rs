@@ -101,9 +101,19 @@ pub struct GltfOutput {
     pub summary: Summary,
 }
 
-/// Build the output mesh. `mesh` must carry texture coordinates in glTF's
-/// V-down convention (the caller converts OBJ and PLY input).
-pub fn gltf_output(mesh: &Mesh, opts: &BatchOptions) -> Result<GltfOutput> {
+/// texspace's per-vertex frames of a mesh with what glTF output writes
+/// per output vertex: NORMAL and TANGENT.
+pub struct VertexOutput {
+    pub frames: VertexFrames<f32>,
+    pub summary: Summary,
+    pub normals: Vec<[f32; 3]>,
+    pub tangents: Vec<[f32; 4]>,
+}
+
+/// The per-vertex frames of `mesh` (texture coordinates in glTF's V-down
+/// convention) with NORMAL and TANGENT per output vertex, without a
+/// re-indexed copy of the mesh.
+pub fn vertex_output(mesh: &Mesh, opts: &BatchOptions) -> Result<VertexOutput> {
     let view = MeshView { positions: &mesh.positions, uvs: &mesh.uvs, indices: Some(&mesh.indices) };
     // Corners pool across input vertices only where position, UV and the
     // file's normal are all equal (as MikkTSpace welds), so a hard edge the
@@ -111,34 +121,53 @@ pub fn gltf_output(mesh: &Mesh, opts: &BatchOptions) -> Result<GltfOutput> {
     let pooling = vertex::Pooling { position_ids: Some(&mesh.position_ids), normals: mesh.normals.as_deref() };
     let (vf, summary) = vertex::vertex_frames_with(&view, &pooling, opts)?;
     let r = |i: &u32| *i as usize;
-    let mut out = Mesh {
+    // NORMAL: the file's (renormalised), else area-weighted over welded
+    // positions (smooth across seams); zero ones replaced by the latter.
+    // Output vertex k copies input vertex remap[k] and the triangles are
+    // the same, in the same order, over the same welded positions, so its
+    // area-weighted normal is its input vertex's (computed only when needed).
+    let smooth = || {
+        let s = mesh.area_weighted_normals();
+        vf.remap.iter().map(|i| s[r(i)]).collect::<Vec<_>>()
+    };
+    let given: Option<Vec<Option<[f32; 3]>>> = mesh.normals.as_ref().map(|g| vf.remap.iter().map(|i| unit3(g[r(i)])).collect());
+    let normals: Vec<[f32; 3]> = match given {
+        Some(g) if g.iter().all(Option::is_some) => g.into_iter().flatten().collect(),
+        Some(g) => g.into_iter().zip(smooth()).map(|(n, s)| n.unwrap_or(s)).collect(),
+        None => smooth(),
+    };
+    let tangents = vf.tangents(Some(&normals), VConvention::Down);
+    Ok(VertexOutput { frames: vf, summary, normals, tangents })
+}
+
+/// The `_TEXSPACE_*` attributes of [`vertex_output`]'s frames (moved out of them).
+pub fn texspace_attributes(vf: &mut VertexFrames<f32>) -> Vec<CustomAttribute> {
+    vec![
+        CustomAttribute { name: "_TEXSPACE_DPDS".into(), values: AttributeValues::Vec3(std::mem::take(&mut vf.dpds)) },
+        CustomAttribute { name: "_TEXSPACE_DPDT".into(), values: AttributeValues::Vec3(std::mem::take(&mut vf.dpdt)) },
+        CustomAttribute { name: "_TEXSPACE_NORMAL_SCALE".into(), values: AttributeValues::Scalar(std::mem::take(&mut vf.normal_scale)) },
+    ]
+}
+
+/// Build the output mesh. `mesh` must carry texture coordinates in glTF's
+/// V-down convention (the caller converts OBJ and PLY input).
+pub fn gltf_output(mesh: &Mesh, opts: &BatchOptions) -> Result<GltfOutput> {
+    let v = vertex_output(mesh, opts)?;
+    let vf = v.frames;
+    let r = |i: &u32| *i as usize;
+    let out = Mesh {
         positions: vf.remap.iter().map(|i| mesh.positions[r(i)]).collect(),
         uvs: vf.remap.iter().map(|i| mesh.uvs[r(i)]).collect(),
-        normals: None,
+        normals: Some(v.normals),
         tangents: None,
         indices: vf.indices.clone(),
         position_ids: vf.remap.iter().map(|i| mesh.position_ids[r(i)]).collect(),
         primitives: mesh.primitives.clone(),
         warnings: Vec::new(),
     };
-    // NORMAL: the file's (renormalised), else area-weighted over welded
-    // positions (smooth across seams); zero ones replaced by the latter.
-    let smooth = out.area_weighted_normals();
-    let normals: Vec<[f32; 3]> = match &mesh.normals {
-        Some(given) => vf.remap.iter().enumerate().map(|(k, i)| unit3(given[r(i)]).unwrap_or(smooth[k])).collect(),
-        None => smooth,
-    };
-    let tangents = vf.tangents(Some(&normals), VConvention::Down);
-    out.normals = Some(normals);
-    let extra = ExtraAttributes {
-        tangents: Some(tangents),
-        custom: vec![
-            CustomAttribute { name: "_TEXSPACE_DPDS".into(), values: AttributeValues::Vec3(vf.dpds.clone()) },
-            CustomAttribute { name: "_TEXSPACE_DPDT".into(), values: AttributeValues::Vec3(vf.dpdt.clone()) },
-            CustomAttribute { name: "_TEXSPACE_NORMAL_SCALE".into(), values: AttributeValues::Scalar(vf.normal_scale.clone()) },
-        ],
-    };
-    Ok(GltfOutput { mesh: out, extra, frames: vf, summary })
+    let mut rows = VertexFrames { dpds: vf.dpds.clone(), dpdt: vf.dpdt.clone(), normal_scale: vf.normal_scale.clone(), ..VertexFrames::default() };
+    let extra = ExtraAttributes { tangents: Some(v.tangents), custom: texspace_attributes(&mut rows) };
+    Ok(GltfOutput { mesh: out, extra, frames: vf, summary: v.summary })
 }
 
 /// Stage `.glb` or `.gltf` (embedded buffer) by the extension in

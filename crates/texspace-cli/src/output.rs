@@ -294,12 +294,25 @@ impl Outputs {
     }
 
     /// Stage an n-dimensional `.npy` array of `T` with the given shape.
-    pub fn npy<T: npyz::AutoSerialize + Copy>(&mut self, path: &Path, shape: &[u64], data: &[T]) -> Result<()> {
+    pub fn npy<T: NpyElem>(&mut self, path: &Path, shape: &[u64], data: &[T]) -> Result<()> {
+        self.npy_stream::<T>(path, shape, |w| w.extend(data))
+    }
+
+    /// Stage an n-dimensional `.npy` array of `T` written piece by piece:
+    /// the header (npyz's), then whatever `fill` passes to
+    /// [`NpyStream::extend`], in order, as little-endian bytes. The values
+    /// written must number the shape's product (checked).
+    pub fn npy_stream<T: NpyElem>(&mut self, path: &Path, shape: &[u64], fill: impl FnOnce(&mut NpyStream<'_, T>) -> Result<()>) -> Result<()> {
         use npyz::WriterBuilder;
+        let want: u64 = shape.iter().product();
         self.write_with(path, |w| {
-            let mut a = npyz::WriteOptions::new().default_dtype().shape(shape).writer(w).begin_nd()?;
-            a.extend(data.iter().copied())?;
-            a.finish()?;
+            let w = npyz::WriteOptions::<T>::new().default_dtype().shape(shape).writer(w).write_header_only()?;
+            let mut s = NpyStream { w, bytes: Vec::with_capacity(1 << 16), count: 0, _t: std::marker::PhantomData };
+            fill(&mut s)?;
+            s.flush()?;
+            if s.count != want {
+                bail!("internal: {} values written for shape {shape:?}", s.count);
+            }
             Ok(())
         })
     }
@@ -386,4 +399,53 @@ pub fn sanitize(s: &str, max: usize) -> String {
         }
     }
     o
+}
+
+/// An element type of the `.npy` files written here, with its
+/// little-endian bytes.
+pub trait NpyElem: npyz::AutoSerialize + Copy {
+    /// Appends the value's little-endian bytes.
+    fn put(self, out: &mut Vec<u8>);
+}
+
+macro_rules! npy_elem {
+    ($($t:ty),*) => {$(
+        impl NpyElem for $t {
+            #[inline]
+            fn put(self, out: &mut Vec<u8>) {
+                out.extend_from_slice(&self.to_le_bytes());
+            }
+        }
+    )*};
+}
+npy_elem!(f32, f64, u8, i8, u16, i16, u32, i32, u64, i64);
+
+/// The data part of a `.npy` being written (see [`Outputs::npy_stream`]):
+/// values converted to bytes through a 64 KiB buffer.
+pub struct NpyStream<'a, T> {
+    w: &'a mut BufWriter<std::fs::File>,
+    bytes: Vec<u8>,
+    count: u64,
+    _t: std::marker::PhantomData<T>,
+}
+
+impl<T: NpyElem> NpyStream<'_, T> {
+    /// Appends `values`.
+    pub fn extend(&mut self, values: &[T]) -> Result<()> {
+        let per = std::mem::size_of::<T>().max(1);
+        for piece in values.chunks((1 << 16) / per) {
+            for &v in piece {
+                v.put(&mut self.bytes);
+            }
+            self.flush()?;
+        }
+        self.count += values.len() as u64;
+        Ok(())
+    }
+
+    fn flush(&mut self) -> Result<()> {
+        self.w.write_all(&self.bytes)?;
+        self.bytes.clear();
+        Ok(())
+    }
 }

@@ -6,7 +6,7 @@ use anyhow::Result;
 use clap::Args;
 use serde_json::{json, Value};
 use std::path::PathBuf;
-use texspace::{analysis::ISOTROPY_TOLERANCE, batch, MeshView, NormalScale, TriangleAnalysis};
+use texspace::{analysis::ISOTROPY_TOLERANCE, analyze, batch, BatchOptions, MeshView, NormalScale, Real, Status};
 
 /// `texspace stats`.
 #[derive(Args, Debug)]
@@ -44,20 +44,61 @@ pub struct StatsArgs {
 /// Percentiles reported for every distribution.
 pub const PERCENTILES: [f64; 9] = [0.0, 1.0, 5.0, 25.0, 50.0, 75.0, 95.0, 99.0, 100.0];
 
-/// Nearest-rank percentiles of `v` (sorted in place); empty gives zeros.
+/// Nearest-rank percentiles of `v` (reordered in place: each rank found
+/// by selection on what lies above the previous one, O(n) rather than a
+/// sort; the same values a sort gives); empty gives zeros.
 pub fn percentiles(v: &mut [f64]) -> Vec<f64> {
-    v.sort_by(|a, b| a.total_cmp(b));
-    PERCENTILES
-        .iter()
-        .map(|&p| {
-            if v.is_empty() {
-                0.0
-            } else {
-                let i = ((p / 100.0) * (v.len() - 1) as f64).round() as usize;
-                v[i.min(v.len() - 1)]
-            }
-        })
-        .collect()
+    ranks(v, &PERCENTILES)
+}
+
+/// `f64::total_cmp`'s order as an integer key (and back): integer
+/// comparisons select several times faster than `total_cmp`.
+fn key(x: f64) -> i64 {
+    let b = x.to_bits() as i64;
+    b ^ (((b >> 63) as u64) >> 1) as i64
+}
+
+fn unkey(k: i64) -> f64 {
+    f64::from_bits((k ^ (((k >> 63) as u64) >> 1) as i64) as u64)
+}
+
+/// Nearest-rank values of `v` at the ascending percentages `at`.
+fn ranks(v: &mut [f64], at: &[f64]) -> Vec<f64> {
+    if v.is_empty() {
+        return vec![0.0; at.len()];
+    }
+    let n = v.len();
+    let mut keys: Vec<i64> = v.iter().map(|&x| key(x)).collect();
+    let idx: Vec<usize> = at.iter().map(|&p| (((p / 100.0) * (n - 1) as f64).round() as usize).min(n - 1)).collect();
+    let mut out = vec![0i64; at.len()];
+    select_ranks(&mut keys, 0, &idx, &mut out);
+    out.into_iter().map(unkey).collect()
+}
+
+/// The values of rank `ranks[i]` (ascending, within `base..base + keys.len()`)
+/// into `out[i]`: the middle rank selected first, then the ranks below it
+/// in the part below and those above in the part above, so each selection
+/// runs on a shrinking part (about 2.5 passes over the data for the nine
+/// percentiles, against one sort).
+fn select_ranks(keys: &mut [i64], base: usize, ranks: &[usize], out: &mut [i64]) {
+    if ranks.is_empty() {
+        return;
+    }
+    let mid = ranks.len() / 2;
+    let m = ranks[mid] - base;
+    let (lo, x, hi) = keys.select_nth_unstable(m);
+    let x = *x;
+    let below = ranks[..mid].iter().take_while(|&&r| r - base < m).count();
+    let above = mid + 1 + ranks[mid + 1..].iter().take_while(|&&r| r - base == m).count();
+    out[below..above].iter_mut().for_each(|o| *o = x);
+    let (out_lo, rest) = out.split_at_mut(below);
+    select_ranks(lo, base, &ranks[..below], out_lo);
+    select_ranks(hi, base + m + 1, &ranks[above..], &mut rest[above - below..]);
+}
+
+/// The nearest-rank median.
+fn median(v: &mut [f64]) -> f64 {
+    ranks(v, &[50.0])[0]
 }
 
 const RULES: [(&str, NormalScale); 7] = [
@@ -70,47 +111,107 @@ const RULES: [(&str, NormalScale); 7] = [
     ("isotropic", NormalScale::Isotropic),
 ];
 
+/// What the report and the pictures know of one triangle.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Fact {
+    /// Decided in the chosen precision by the batch engine of `texspace frames`.
+    pub status: Status,
+    /// `Δ < 0` in the chosen precision (false when not ok).
+    pub mirrored: bool,
+    /// Eq. 16–17 in f64.
+    pub isotropic: bool,
+    /// `sqrt(l0/l1)` in f64.
+    pub anisotropy: f64,
+}
+
 /// Per-triangle facts the report and the pictures share.
 pub struct TriangleFacts {
-    pub analysis: Vec<TriangleAnalysis<f64>>,
+    pub analysis: Vec<Fact>,
+    /// `b/a` under each of [`RULES`] (f64), of the ok triangles in order.
+    pub scales: Vec<Vec<f64>>,
     /// Twice the UV area, |Δ|.
     pub uv_area2: Vec<f64>,
     /// UV area below the near-degenerate threshold.
     pub near_degenerate: Vec<bool>,
 }
 
+/// Triangles per call of the batch engine (bounded scratch for its frames).
+const RANGE: usize = 1 << 16;
+
+/// Every triangle's status from the batch engine (the one `texspace
+/// frames` runs, so both commands count alike), a range at a time (the
+/// frames themselves are not kept).
+fn statuses<S: Real>(view: &MeshView<S>, t: usize, opts: &BatchOptions) -> Result<Vec<Status>> {
+    let mut st = vec![Status::OK; t];
+    let mut buf = vec![[[S::from_f64(0.0); 3]; 3]; t.min(RANGE)];
+    for first in (0..t).step_by(RANGE) {
+        let n = (t - first).min(RANGE);
+        batch::frames_range(view, opts, first, &mut buf[..n], &mut st[first..first + n])?;
+    }
+    Ok(st)
+}
+
 /// Analyse every triangle (f64), the status and `Δ < 0` of each decided
-/// in `precision` (the counts of [`crate::counts`]).
+/// in `precision` (the counts of [`crate::counts`]) by the batch engine.
 pub fn facts(m: &texspace_mesh::Mesh, near: f64, threads: Option<usize>, precision: crate::frames::Precision) -> Result<TriangleFacts> {
-    let p: Vec<[f64; 3]> = m.positions.iter().map(|p| p.map(f64::from)).collect();
-    let c: Vec<[f64; 2]> = m.uvs.iter().map(|c| c.map(f64::from)).collect();
-    let view = MeshView { positions: &p, uvs: &c, indices: Some(&m.indices) };
-    let mut analysis = batch::analyze_all(&view, ISOTROPY_TOLERANCE, threads)?;
-    if precision == crate::frames::Precision::F32 {
-        let view32 = MeshView { positions: &m.positions, uvs: &m.uvs, indices: Some(&m.indices) };
-        let a32 = batch::analyze_all(&view32, ISOTROPY_TOLERANCE, threads)?;
-        for (a, b) in analysis.iter_mut().zip(&a32) {
-            // f64 has the numbers only where it finds the triangle ok (a
-            // triangle degenerate in f64 and not in f32 has not been seen:
-            // f32's threshold is 5e8 times coarser).
-            if a.status.is_ok() {
-                a.status = b.status;
-                a.mirrored = b.mirrored;
+    use rayon::prelude::*;
+    let opts = BatchOptions { threads, ..Default::default() };
+    let t = m.indices.len();
+    let decided = match precision {
+        crate::frames::Precision::F32 => statuses(&MeshView { positions: &m.positions, uvs: &m.uvs, indices: Some(&m.indices) }, t, &opts)?,
+        crate::frames::Precision::F64 => {
+            let p: Vec<[f64; 3]> = m.positions.iter().map(|v| v.map(f64::from)).collect();
+            let c: Vec<[f64; 2]> = m.uvs.iter().map(|v| v.map(f64::from)).collect();
+            statuses(&MeshView { positions: &p, uvs: &c, indices: Some(&m.indices) }, t, &opts)?
+        }
+    };
+    // Δ < 0 as the kernel computes it, in the chosen precision.
+    let mirrored_in = |tri: &[u32; 3]| -> bool {
+        let c = tri.map(|i| m.uvs[i as usize]);
+        match precision {
+            crate::frames::Precision::F32 => {
+                let d0 = [c[1][0] - c[0][0], c[1][1] - c[0][1]];
+                let d1 = [c[2][0] - c[1][0], c[2][1] - c[1][1]];
+                d0[0] * d1[1] - d1[0] * d0[1] < 0.0
+            }
+            crate::frames::Precision::F64 => {
+                let c = c.map(|v| v.map(f64::from));
+                let d0 = [c[1][0] - c[0][0], c[1][1] - c[0][1]];
+                let d1 = [c[2][0] - c[1][0], c[2][1] - c[1][1]];
+                d0[0] * d1[1] - d1[0] * d0[1] < 0.0
             }
         }
+    };
+    // The f64 analysis, triangle by triangle in parallel, kept compact.
+    struct Row {
+        fact: Fact,
+        scales: [f64; 7],
+        uv_area2: f64,
     }
-    let uv_area2: Vec<f64> = m
-        .indices
-        .iter()
-        .map(|t| {
-            let [a, b, d] = t.map(|i| c[i as usize]);
-            ((b[0] - a[0]) * (d[1] - b[1]) - (d[0] - b[0]) * (b[1] - a[1])).abs()
-        })
-        .collect();
+    let row = |k: usize| -> Row {
+        let tri = m.indices[k];
+        let p = tri.map(|i| m.positions[i as usize].map(f64::from));
+        let c = tri.map(|i| m.uvs[i as usize].map(f64::from));
+        let a = analyze(&p, &c, ISOTROPY_TOLERANCE);
+        // f64 has the numbers only where it finds the triangle ok (a
+        // triangle degenerate in f64 and not in f32 has not been seen:
+        // f32's threshold is 5e8 times coarser).
+        let status = if a.status.is_ok() { decided[k] } else { a.status };
+        let fact = Fact { status, mirrored: status.is_ok() && mirrored_in(&tri), isotropic: a.isotropic, anisotropy: a.anisotropy };
+        let [x, y, z] = c;
+        let uv_area2 = ((y[0] - x[0]) * (z[1] - y[1]) - (z[0] - y[0]) * (y[1] - x[1])).abs();
+        Row { fact, scales: RULES.map(|(_, r)| a.normal_scales.get(r)), uv_area2 }
+    };
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).build()?;
+    let rows: Vec<Row> = pool.install(|| (0..t).into_par_iter().with_min_len(4096).map(row).collect());
+    let analysis: Vec<Fact> = rows.iter().map(|r| r.fact).collect();
+    let scales = (0..RULES.len()).map(|j| rows.iter().filter(|r| r.fact.status.is_ok()).map(|r| r.scales[j]).collect()).collect();
+    let uv_area2: Vec<f64> = rows.iter().map(|r| r.uv_area2).collect();
+    drop(rows);
     let mut sorted = uv_area2.clone();
-    let median = percentiles(&mut sorted)[4];
+    let median = median(&mut sorted);
     let near_degenerate = uv_area2.iter().map(|&a| a < near * median).collect();
-    Ok(TriangleFacts { analysis, uv_area2, near_degenerate })
+    Ok(TriangleFacts { analysis, scales, uv_area2, near_degenerate })
 }
 
 /// The report as JSON (the text form is printed from it).
@@ -118,15 +219,25 @@ pub fn report(path: &std::path::Path, loaded: &LoadedMesh, f: &TriangleFacts, ar
     let m = &loaded.mesh;
     let a = &f.analysis;
     let t = a.len();
-    let ok: Vec<&TriangleAnalysis<f64>> = a.iter().filter(|x| x.status.is_ok()).collect();
+    let ok: Vec<&Fact> = a.iter().filter(|x| x.status.is_ok()).collect();
     let counts = crate::counts::Counts::from_statuses(a.iter().map(|x| (x.status, x.mirrored)));
     let mirrored = counts.mirrored;
     let isotropic = ok.iter().filter(|x| x.isotropic).count();
     let frac = |n: usize, d: usize| if d == 0 { 0.0 } else { n as f64 / d as f64 };
+    // The distributions' percentiles side by side (each an O(n) selection).
+    let (topo, (aniso, scales)) = rayon::join(
+        || m.topology(),
+        || {
+            use rayon::prelude::*;
+            let aniso: Vec<f64> = ok.iter().map(|x| x.anisotropy).collect();
+            let mut lists: Vec<Vec<f64>> = std::iter::once(aniso).chain(f.scales.iter().cloned()).collect();
+            let ps: Vec<(bool, Vec<f64>)> = lists.par_iter_mut().map(|v| (v.is_empty(), percentiles(v))).collect();
+            let mut ps = ps.into_iter();
+            (ps.next().expect("anisotropy"), ps.collect::<Vec<_>>())
+        },
+    );
     // No ok triangle: every percentile is null ("n/a"), not 0.
-    let pct = |mut v: Vec<f64>| {
-        let empty = v.is_empty();
-        let p = percentiles(&mut v);
+    let pct = |(empty, p): (bool, Vec<f64>)| {
         let mut o = serde_json::Map::new();
         for (q, x) in PERCENTILES.iter().zip(p) {
             o.insert(format!("p{}", *q as u32), if empty { Value::Null } else { json!(x) });
@@ -134,12 +245,11 @@ pub fn report(path: &std::path::Path, loaded: &LoadedMesh, f: &TriangleFacts, ar
         Value::Object(o)
     };
     let mut rules = serde_json::Map::new();
-    for (name, r) in RULES {
-        rules.insert(name.into(), pct(ok.iter().map(|x| x.normal_scales.get(r)).collect()));
+    for ((name, _), p) in RULES.iter().zip(scales) {
+        rules.insert((*name).into(), pct(p));
     }
-    let topo = m.topology();
     let mut sorted = f.uv_area2.clone();
-    let median_area = percentiles(&mut sorted)[4] / 2.0;
+    let median_area = median(&mut sorted) / 2.0;
     json!({
         "file": path.display().to_string(),
         "format": format!("{:?}", loaded.format).to_lowercase(),
@@ -161,7 +271,7 @@ pub fn report(path: &std::path::Path, loaded: &LoadedMesh, f: &TriangleFacts, ar
         "mirrored_if_v_flipped": ok.len() - mirrored,
         "isotropic": isotropic,
         "isotropic_fraction": frac(isotropic, ok.len()),
-        "anisotropy": pct(ok.iter().map(|x| x.anisotropy).collect()),
+        "anisotropy": pct(aniso),
         "normal_scale": Value::Object(rules),
         "edges": topo.edges,
         "uv_seam_edges": topo.uv_seam_edges.len(),
@@ -267,4 +377,39 @@ pub fn run(args: &StatsArgs) -> Result<()> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The selection gives what a full sort gives, with duplicates, signed
+    /// zeros and every length up to a few hundred.
+    #[test]
+    fn percentiles_equal_those_of_a_sort() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut rand = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        for n in (1..300).chain([1000, 4097]) {
+            let v: Vec<f64> = (0..n)
+                .map(|_| match rand() % 5 {
+                    0 => 0.0,
+                    1 => -0.0,
+                    2 => (rand() % 7) as f64,
+                    _ => (rand() % 1_000_000) as f64 * 1e-3 - 300.0,
+                })
+                .collect();
+            let mut sorted = v.clone();
+            sorted.sort_by(|a, b| a.total_cmp(b));
+            let want: Vec<u64> = PERCENTILES.iter().map(|&p| sorted[(((p / 100.0) * (n - 1) as f64).round() as usize).min(n - 1)].to_bits()).collect();
+            let got: Vec<u64> = percentiles(&mut v.clone()).iter().map(|x| x.to_bits()).collect();
+            assert_eq!(got, want, "n = {n}");
+            assert_eq!(median(&mut v.clone()).to_bits(), want[4]);
+        }
+        assert_eq!(percentiles(&mut []), vec![0.0; PERCENTILES.len()]);
+    }
 }

@@ -7,15 +7,17 @@
 //! [`GltfDoc::set_corner_attributes`] (in `gltf_edit`) adds attributes to a
 //! primitive; [`GltfDoc::write`] writes the result as `.glb` or `.gltf`.
 
-use std::borrow::Cow;
+use std::ops::{Deref, Range};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use gltf::accessor::Dimensions;
 use gltf::mesh::{Mode, Semantic};
 use serde_json::Value;
 
 use crate::error::{Location, MeshError};
-use crate::gltf_read::{load_buffers, parse_document, read_floats, read_indices};
+use crate::gltf_accessor::{read_indices, read_vecs};
+use crate::gltf_read::{load_buffers, parse_document};
 
 /// Extensions that store geometry in a way this writer cannot carry.
 const GEOMETRY_EXTENSIONS: [&str; 3] = ["KHR_draco_mesh_compression", "EXT_meshopt_compression", "KHR_meshopt_compression"];
@@ -31,6 +33,40 @@ pub(crate) enum BufferSource {
     External(PathBuf),
 }
 
+/// A buffer's bytes: a range of the file that was read (a GLB's BIN chunk,
+/// not copied out of it) or bytes of its own (data URIs, external files).
+#[derive(Clone)]
+pub(crate) struct Buffer {
+    bytes: Arc<Vec<u8>>,
+    range: Range<usize>,
+}
+
+impl Buffer {
+    fn own(bytes: Vec<u8>) -> Buffer {
+        let range = 0..bytes.len();
+        Buffer { bytes: Arc::new(bytes), range }
+    }
+}
+
+impl Deref for Buffer {
+    type Target = [u8];
+    fn deref(&self) -> &[u8] {
+        &self.bytes[self.range.clone()]
+    }
+}
+
+impl AsRef<[u8]> for Buffer {
+    fn as_ref(&self) -> &[u8] {
+        self
+    }
+}
+
+impl std::fmt::Debug for Buffer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Buffer({} bytes)", self.range.len())
+    }
+}
+
 /// A glTF asset held whole: document, buffers and external files.
 #[derive(Debug)]
 pub struct GltfDoc {
@@ -38,12 +74,16 @@ pub struct GltfDoc {
     pub file: String,
     pub(crate) json: Value,
     pub(crate) doc: gltf::Document,
-    pub(crate) buffers: Vec<Cow<'static, [u8]>>,
+    pub(crate) buffers: Vec<Buffer>,
     pub(crate) sources: Vec<BufferSource>,
     /// External images: (URI as written, canonical source path).
     pub(crate) images: Vec<(String, PathBuf)>,
-    /// Bytes of bufferViews added by edits, written after the existing data.
-    pub(crate) added: Vec<u8>,
+    /// Bytes of bufferViews added by edits, written after the existing
+    /// data: the pieces in order (4-byte padding as pieces of their own),
+    /// kept apart so that nothing is copied into one large array.
+    pub(crate) added: Vec<Vec<u8>>,
+    /// Their total length (the end of the last view).
+    pub(crate) added_len: usize,
     /// Indices of the bufferViews whose byteOffset is relative to `added`.
     pub(crate) added_views: Vec<usize>,
 }
@@ -95,24 +135,31 @@ impl GltfDoc {
         let file = path.display().to_string();
         let bytes = std::fs::read(path).map_err(|source| MeshError::Io { file: file.clone(), action: "cannot read", source })?;
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        Self::from_bytes(&bytes, Some(&dir), &file)
+        Self::from_vec(bytes, Some(&dir), &file)
     }
 
     /// As [`GltfDoc::open`] from the file's bytes; `base_dir` `None` refuses external files.
     pub fn from_bytes(bytes: &[u8], base_dir: Option<&Path>, file: &str) -> Result<GltfDoc, MeshError> {
+        Self::from_vec(bytes.to_vec(), base_dir, file)
+    }
+
+    /// As [`GltfDoc::from_bytes`], keeping `bytes`: a GLB's BIN chunk is
+    /// used where it lies in them, not copied.
+    pub fn from_vec(bytes: Vec<u8>, base_dir: Option<&Path>, file: &str) -> Result<GltfDoc, MeshError> {
         // The gltf crate unwraps on some values its validation lets through.
-        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| Self::from_bytes_inner(bytes, base_dir, file))).unwrap_or_else(|_| {
+        let bytes = Arc::new(bytes);
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| Self::from_bytes_inner(&bytes, base_dir, file))).unwrap_or_else(|_| {
             Err(MeshError::malformed(file, Location::File, "glTF document rejected (internal panic caught)"))
         })
     }
 
-    fn from_bytes_inner(bytes: &[u8], base_dir: Option<&Path>, file: &str) -> Result<GltfDoc, MeshError> {
+    fn from_bytes_inner(shared: &Arc<Vec<u8>>, base_dir: Option<&Path>, file: &str) -> Result<GltfDoc, MeshError> {
+        let bytes: &[u8] = shared;
         let bad = |m: String| MeshError::malformed(file, Location::File, m);
-        let (json_bytes, _) = if bytes.starts_with(b"glTF") {
-            let glb = gltf::Glb::from_slice(bytes).map_err(|e| bad(format!("not a valid GLB container: {e}")))?;
-            (glb.json.into_owned(), glb.bin.map(|b| b.into_owned()))
+        let json_bytes: std::borrow::Cow<[u8]> = if bytes.starts_with(b"glTF") {
+            gltf::Glb::from_slice(bytes).map_err(|e| bad(format!("not a valid GLB container: {e}")))?.json
         } else {
-            (bytes.to_vec(), None)
+            bytes.into()
         };
         let json: Value = serde_json::from_slice(&json_bytes).map_err(|e| bad(format!("not valid JSON: {e}")))?;
         for key in ["extensionsUsed", "extensionsRequired"] {
@@ -129,11 +176,18 @@ impl GltfDoc {
                 }
             }
         }
-        let gltf = parse_document(bytes, file)?;
-        let buffers: Vec<Cow<'static, [u8]>> =
-            load_buffers(&gltf, base_dir, file)?.into_iter().map(|c| Cow::Owned(c.into_owned())).collect();
+        let (document, bin) = parse_document(bytes, file)?;
+        // The BIN chunk stays where it is in the file's bytes; the other
+        // buffers (decoded data URIs, external files) are their own.
+        let buffers: Vec<Buffer> = load_buffers(&document, bin.clone().map(|r| &bytes[r]), base_dir, file)?
+            .into_iter()
+            .map(|c| match (c, &bin) {
+                (std::borrow::Cow::Borrowed(_), Some(r)) => Buffer { bytes: Arc::clone(shared), range: r.clone() },
+                (c, _) => Buffer::own(c.into_owned()),
+            })
+            .collect();
         let mut sources = Vec::new();
-        for b in gltf.buffers() {
+        for b in document.buffers() {
             sources.push(match b.source() {
                 gltf::buffer::Source::Bin => BufferSource::Bin,
                 gltf::buffer::Source::Uri(u) if u.starts_with("data:") => BufferSource::DataUri,
@@ -161,11 +215,12 @@ impl GltfDoc {
         Ok(GltfDoc {
             file: file.to_string(),
             json,
-            doc: gltf.document,
+            doc: document,
             buffers,
             sources,
             images,
             added: Vec::new(),
+            added_len: 0,
             added_views: Vec::new(),
         })
     }
@@ -217,25 +272,28 @@ impl GltfDoc {
             .get(&Semantic::Positions)
             .ok_or_else(|| MeshError::malformed(file, loc(None), "primitive has no POSITION attribute"))?;
         let n = pos.count();
-        let floats = |sem: Semantic, dims: Dimensions, what: &'static str| -> Result<Option<Vec<f64>>, MeshError> {
-            let Some(a) = p.get(&sem) else { return Ok(None) };
+        let check = |a: &gltf::Accessor, what: &str| {
             if a.count() != n {
-                return Err(MeshError::malformed(
-                    file,
-                    loc(Some(a.index())),
-                    format!("{what} has {} elements but POSITION has {n}", a.count()),
-                ));
+                return Err(MeshError::malformed(file, loc(Some(a.index())), format!("{what} has {} elements but POSITION has {n}", a.count())));
             }
-            read_floats(&a, dims, &self.buffers, file, loc(Some(a.index())), what).map(Some)
+            Ok(())
         };
-        let chunk3 = |v: Vec<f64>| v.chunks_exact(3).map(|c| [c[0] as f32, c[1] as f32, c[2] as f32]).collect::<Vec<_>>();
-        let positions = chunk3(floats(Semantic::Positions, Dimensions::Vec3, "position")?.unwrap_or_default());
-        let normals = floats(Semantic::Normals, Dimensions::Vec3, "normal")?.map(chunk3);
-        let uvs = floats(Semantic::TexCoords(uv_set), Dimensions::Vec2, "texture coordinate")?
-            .map(|v| v.chunks_exact(2).map(|c| [c[0] as f32, c[1] as f32]).collect())
-            .unwrap_or_default();
-        let tangents = floats(Semantic::Tangents, Dimensions::Vec4, "tangent")?
-            .map(|v| v.chunks_exact(4).map(|c| [c[0] as f32, c[1] as f32, c[2] as f32, c[3] as f32]).collect());
+        // Each attribute decoded from the buffer in one pass, no f64 copy.
+        macro_rules! attribute {
+            ($sem:expr, $n:literal, $dims:expr, $what:literal) => {
+                match p.get(&$sem) {
+                    None => None,
+                    Some(a) => {
+                        check(&a, $what)?;
+                        Some(read_vecs::<$n, _>(&a, $dims, &self.buffers, file, loc(Some(a.index())), $what)?)
+                    }
+                }
+            };
+        }
+        let positions = attribute!(Semantic::Positions, 3, Dimensions::Vec3, "position").unwrap_or_default();
+        let normals = attribute!(Semantic::Normals, 3, Dimensions::Vec3, "normal");
+        let uvs = attribute!(Semantic::TexCoords(uv_set), 2, Dimensions::Vec2, "texture coordinate").unwrap_or_default();
+        let tangents = attribute!(Semantic::Tangents, 4, Dimensions::Vec4, "tangent");
         let idx: Vec<u32> = match p.indices() {
             Some(a) => {
                 let raw = read_indices(&a, &self.buffers, file, loc(Some(a.index())))?;

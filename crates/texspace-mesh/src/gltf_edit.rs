@@ -13,16 +13,14 @@
 //! primitive gets a new accessor.
 
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
 
-use base64::Engine as _;
 use gltf::accessor::Dimensions;
 use serde_json::{json, Value};
 
 use crate::error::{Location, MeshError};
-use crate::gltf_doc::{BufferSource, GltfDoc, PrimitiveGeometry};
-use crate::gltf_read::{component_size, view_bytes};
-use crate::gltf_write::{write_temp, AttributeValues};
+use crate::gltf_doc::{GltfDoc, PrimitiveGeometry};
+use crate::gltf_accessor::{component_size, view_bytes};
+use crate::gltf_write::AttributeValues;
 
 const ARRAY_BUFFER: u32 = 34962;
 const ELEMENT_ARRAY_BUFFER: u32 = 34963;
@@ -41,12 +39,30 @@ pub struct CornerAttribute {
     pub values: AttributeValues,
 }
 
-/// An accessor's stored elements (see `GltfDoc::element_bytes`).
-struct Elements {
-    base: Vec<u8>,
+/// An accessor's stored elements (see `GltfDoc::element_bytes`): where
+/// they lie in the buffer (borrowed, not copied), and the sparse
+/// substitutions.
+struct Elements<'b> {
+    /// The bytes from the first element on and the stride (`None`: no
+    /// bufferView, all zeros).
+    base: Option<(&'b [u8], usize)>,
+    count: usize,
     esize: usize,
-    has_view: bool,
     sparse: Option<Vec<(usize, Vec<u8>)>>,
+}
+
+impl Elements<'_> {
+    /// Elements `source[0], source[1], ...` packed at `stride` (≥ esize, zero padding).
+    fn gather(&self, source: &[u32], stride: usize) -> Vec<u8> {
+        let mut data = vec![0u8; source.len() * stride];
+        if let Some((bytes, from)) = self.base {
+            for (d, &s) in data.chunks_exact_mut(stride).zip(source) {
+                let o = s as usize * from;
+                d[..self.esize].copy_from_slice(&bytes[o..o + self.esize]);
+            }
+        }
+        data
+    }
 }
 
 /// What [`GltfDoc::set_corner_attributes`] did to a primitive.
@@ -110,38 +126,73 @@ pub(crate) struct Split {
     pub corner_of: Vec<Option<usize>>,
 }
 
+/// Per-corner values of one attribute: `values[index[t][k]]` at corner `k`
+/// of triangle `t` (or `values[3t + k]` without an index), so per-vertex
+/// results of a re-indexed mesh need no per-corner copy.
+#[derive(Clone, Copy)]
+pub(crate) struct CornerValues<'a> {
+    pub values: &'a AttributeValues,
+    pub index: Option<&'a [[u32; 3]]>,
+}
+
+impl CornerValues<'_> {
+    #[inline]
+    fn at(&self, c: usize) -> &[f32] {
+        let i = match self.index {
+            Some(ix) => ix[c / 3][c % 3] as usize,
+            None => c,
+        };
+        self.values.value(i)
+    }
+}
+
+const NONE: u32 = u32::MAX;
+
+/// Bit-equal, with `-0.0` equal to `+0.0` (values are finite).
+#[inline]
+fn same(a: &[f32], b: &[f32]) -> bool {
+    a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits() || (*x == 0.0 && *y == 0.0))
+}
+
 /// Splits the vertices of `triangles` (over `n` vertices) so that all corners
 /// sharing an output vertex have bit-equal values (`-0.0` = `+0.0`) in every
-/// `(components, per-corner values)` of `flats`. A vertex keeps its index
-/// for the first value met; others get new indices from `n` on, in order.
-pub(crate) fn split_vertices(n: usize, triangles: &[[u32; 3]], flats: &[(usize, Vec<f32>)]) -> Split {
+/// attribute of `attrs`. A vertex keeps its index for the first value met;
+/// others get new indices from `n` on, in order of first use.
+///
+/// Each output vertex remembers the first corner that made it, and the
+/// copies of one input vertex form a chain, so a corner is compared only
+/// with the copies of its own vertex: no hashing, no per-corner allocation.
+pub(crate) fn split_vertices(n: usize, triangles: &[[u32; 3]], attrs: &[CornerValues]) -> Split {
     let mut source: Vec<u32> = (0..n as u32).collect();
-    let mut used = vec![false; n];
-    let mut ids: HashMap<(u32, Vec<u32>), u32> = HashMap::new();
-    let mut tris = Vec::with_capacity(triangles.len());
     let mut corner_of: Vec<Option<usize>> = vec![None; n];
+    // Output vertex -> the next copy of the same input vertex.
+    let mut next: Vec<u32> = vec![NONE; n];
+    let equal = |c: usize, d: usize| attrs.iter().all(|a| same(a.at(c), a.at(d)));
+    let mut tris = Vec::with_capacity(triangles.len());
     for (t, tri) in triangles.iter().enumerate() {
         let mut out = [0u32; 3];
         for k in 0..3 {
             let c = 3 * t + k;
             let v = tri[k];
-            let key: Vec<u32> = flats
-                .iter()
-                .flat_map(|(nc, f)| f[c * nc..(c + 1) * nc].iter().map(|x| if *x == 0.0 { 0 } else { x.to_bits() }))
-                .collect();
-            let id = *ids.entry((v, key)).or_insert_with(|| {
-                if !std::mem::replace(&mut used[v as usize], true) {
-                    v
-                } else {
-                    source.push(v);
-                    source.len() as u32 - 1
+            let mut id = v;
+            out[k] = loop {
+                match corner_of[id as usize] {
+                    None => {
+                        corner_of[id as usize] = Some(c);
+                        break id;
+                    }
+                    Some(d) if equal(c, d) => break id,
+                    Some(_) if next[id as usize] != NONE => id = next[id as usize],
+                    Some(_) => {
+                        let new = source.len() as u32;
+                        source.push(v);
+                        corner_of.push(Some(c));
+                        next.push(NONE);
+                        next[id as usize] = new;
+                        break new;
+                    }
                 }
-            });
-            if id as usize >= corner_of.len() {
-                corner_of.resize(id as usize + 1, None);
-            }
-            corner_of[id as usize].get_or_insert(c);
-            out[k] = id;
+            };
         }
         tris.push(out);
     }
@@ -154,8 +205,8 @@ impl crate::mesh::Mesh {
     /// vertices split where the corners of one vertex disagree (every other
     /// per-vertex array duplicated; triangles and primitives in the same order).
     pub fn with_corner_tangents(&self, corners: &[[f32; 4]]) -> crate::mesh::Mesh {
-        let flat = vec![(4, corners.iter().flatten().copied().collect::<Vec<f32>>())];
-        let sp = split_vertices(self.positions.len(), &self.indices, &flat);
+        let values = AttributeValues::Vec4(corners.to_vec());
+        let sp = split_vertices(self.positions.len(), &self.indices, &[CornerValues { values: &values, index: None }]);
         let pick = |v: &[[f32; 3]]| sp.source.iter().map(|&s| v[s as usize]).collect::<Vec<_>>();
         let tangents = (0..sp.source.len())
             .map(|v| sp.corner_of[v].map_or([1.0, 0.0, 0.0, 1.0], |c| corners[c]))
@@ -179,7 +230,7 @@ impl GltfDoc {
     }
 
     /// Appends a bufferView over `data` (4-byte aligned) and returns its index.
-    fn push_view(&mut self, data: &[u8], stride: Option<usize>, target: u32) -> usize {
+    fn push_view(&mut self, data: Vec<u8>, stride: Option<usize>, target: u32) -> usize {
         let v = self.push_view_untargeted(data);
         if let Some(s) = stride {
             self.json["bufferViews"][v]["byteStride"] = json!(s);
@@ -188,11 +239,17 @@ impl GltfDoc {
         v
     }
 
-    /// Appends a bufferView without `target` (sparse parts, images).
-    fn push_view_untargeted(&mut self, data: &[u8]) -> usize {
-        align4(&mut self.added);
-        let v = json!({ "buffer": 0, "byteOffset": self.added.len(), "byteLength": data.len() });
-        self.added.extend_from_slice(data);
+    /// Appends a bufferView without `target` (sparse parts, images); the
+    /// bytes are kept as a piece of their own (see `GltfDoc::added`).
+    fn push_view_untargeted(&mut self, data: Vec<u8>) -> usize {
+        let pad = (4 - self.added_len % 4) % 4;
+        if pad > 0 {
+            self.added.push(vec![0; pad]);
+        }
+        let offset = self.added_len + pad;
+        let v = json!({ "buffer": 0, "byteOffset": offset, "byteLength": data.len() });
+        self.added_len = offset + data.len();
+        self.added.push(data);
         let views = self.json.as_object_mut().expect("checked object").entry("bufferViews").or_insert(json!([]));
         let list = views.as_array_mut().expect("bufferViews is an array (validated)");
         list.push(v);
@@ -263,7 +320,7 @@ impl GltfDoc {
     /// The elements of an accessor as tightly packed bytes, exactly as
     /// stored: the base (zeros without a bufferView) and, for a sparse
     /// accessor, its (index, value) substitutions, not applied.
-    fn element_bytes(&self, index: usize, loc: Location) -> Result<Elements, MeshError> {
+    fn element_bytes(&self, index: usize, loc: Location) -> Result<Elements<'_>, MeshError> {
         let file = self.file.as_str();
         let bad = |m: &str| MeshError::malformed(file, loc.clone(), m.to_string());
         let acc = self.doc.accessors().nth(index).ok_or_else(|| bad("no such accessor"))?;
@@ -273,9 +330,9 @@ impl GltfDoc {
         let esize = component_size(acc.data_type()) * acc.dimensions().multiplicity();
         let count = acc.count();
         let total = count.checked_mul(esize).ok_or_else(|| bad("accessor size overflows"))?;
-        let mut out;
+        let _ = total;
         let mut sparse = None;
-        match acc.view() {
+        let base = match acc.view() {
             Some(view) => {
                 let data = view_bytes(&view, &self.buffers, file)?;
                 let stride = view.stride().unwrap_or(esize);
@@ -286,19 +343,15 @@ impl GltfDoc {
                 if count > 0 && need.is_none_or(|n| n > data.len() || stride < esize) {
                     return Err(bad("accessor extends past the end of its bufferView"));
                 }
-                out = Vec::with_capacity(total);
-                for i in 0..count {
-                    let o = acc.offset() + i * stride;
-                    out.extend_from_slice(&data[o..o + esize]);
-                }
+                Some((&data[acc.offset().min(data.len())..], stride))
             }
             None => {
                 if count > (1 << 20) {
                     return Err(bad("accessor without bufferView is implausibly large"));
                 }
-                out = vec![0; total];
+                None
             }
-        }
+        };
         if let Some(sp) = acc.sparse() {
             let iv = sp.indices();
             let isz = match iv.index_type() {
@@ -324,7 +377,7 @@ impl GltfDoc {
             }
             sparse = Some(entries);
         }
-        Ok(Elements { base: out, esize, has_view: acc.view().is_some(), sparse })
+        Ok(Elements { base, count, esize, sparse })
     }
 
     /// Adds (or replaces) attributes of primitive `primitive` of mesh `mesh`,
@@ -340,22 +393,61 @@ impl GltfDoc {
         geom: &PrimitiveGeometry,
         attrs: &[CornerAttribute],
     ) -> Result<EditReport, MeshError> {
+        self.set_attributes(mesh, primitive, geom, None, attrs)
+    }
+
+    /// As [`GltfDoc::set_corner_attributes`], with the corner values given
+    /// through an index: corner `k` of triangle `t` takes value
+    /// `corners[t][k]` of each attribute (for per-vertex results over a
+    /// re-indexed copy of the primitive, such as texspace's per-vertex
+    /// frames, without expanding them to one value per corner). The result
+    /// is the same as [`GltfDoc::set_corner_attributes`] with the values so
+    /// expanded.
+    pub fn set_indexed_attributes(
+        &mut self,
+        mesh: usize,
+        primitive: usize,
+        geom: &PrimitiveGeometry,
+        corners: &[[u32; 3]],
+        attrs: &[CornerAttribute],
+    ) -> Result<EditReport, MeshError> {
+        self.set_attributes(mesh, primitive, geom, Some(corners), attrs)
+    }
+
+    fn set_attributes(
+        &mut self,
+        mesh: usize,
+        primitive: usize,
+        geom: &PrimitiveGeometry,
+        index: Option<&[[u32; 3]]>,
+        attrs: &[CornerAttribute],
+    ) -> Result<EditReport, MeshError> {
         let file = self.file.clone();
         let corners = geom.triangles.len() * 3;
         let n = geom.positions.len();
-        let mut flats = Vec::new();
-        for a in attrs {
-            let f = a.values.flat();
-            if a.values.len() != corners || f.iter().any(|x| !x.is_finite()) {
-                return Err(MeshError::InvalidMesh {
-                    file,
-                    location: self.loc(mesh, primitive, None),
-                    message: format!("attribute {} needs {corners} finite corner values, got {}", a.name, a.values.len()),
-                });
+        let invalid = |message: String| MeshError::InvalidMesh { file: file.clone(), location: Location::Primitive { mesh, primitive, accessor: None }, message };
+        // How many values each attribute needs, and the largest index used.
+        let needed = match index {
+            None => corners,
+            Some(ix) => {
+                if ix.len() != geom.triangles.len() {
+                    return Err(invalid(format!("corner index has {} triangles, the primitive {}", ix.len(), geom.triangles.len())));
+                }
+                ix.iter().flatten().map(|&i| i as usize + 1).max().unwrap_or(0)
             }
-            flats.push((f.len() / corners.max(1), f));
+        };
+        let mut sources = Vec::new();
+        for a in attrs {
+            let bad_len = match index {
+                None => a.values.len() != corners,
+                Some(_) => a.values.len() < needed,
+            };
+            if bad_len || a.values.all().iter().any(|x| !x.is_finite()) {
+                return Err(invalid(format!("attribute {} needs {needed} finite corner values, got {}", a.name, a.values.len())));
+            }
+            sources.push(CornerValues { values: &a.values, index });
         }
-        let Split { source, triangles: tris, corner_of } = split_vertices(n, &geom.triangles, &flats);
+        let Split { source, triangles: tris, corner_of } = split_vertices(n, &geom.triangles, &sources);
         let m = source.len();
         let uses = accessor_uses(&self.json);
         let prim_ptr = format!("/meshes/{mesh}/primitives/{primitive}");
@@ -378,7 +470,7 @@ impl GltfDoc {
                     let loc = doc.loc(mesh, primitive, Some(ai as usize));
                     let el = doc.element_bytes(ai as usize, loc.clone())?;
                     let esize = el.esize;
-                    if el.base.len() < n * esize {
+                    if el.count < n {
                         return Err(MeshError::malformed(&doc.file, loc, format!("{name} has fewer elements than POSITION ({n})")));
                     }
                     let old = &doc.json["accessors"][ai as usize];
@@ -388,16 +480,13 @@ impl GltfDoc {
                             new[k] = v.clone();
                         }
                     }
-                    if el.has_view {
-                        let stride = esize.div_ceil(4) * 4;
-                        let mut data = Vec::with_capacity(m * stride);
-                        for &s in &source {
-                            data.extend_from_slice(&el.base[s as usize * esize..(s as usize + 1) * esize]);
-                            data.resize(data.len() + stride - esize, 0);
-                        }
-                        new["bufferView"] = json!(doc.push_view(&data, (stride != esize).then_some(stride), ARRAY_BUFFER));
+                    let stride = esize.div_ceil(4) * 4;
+                    let data = el.base.is_some().then(|| el.gather(&source, stride));
+                    let entries = el.sparse;
+                    if let Some(data) = data {
+                        new["bufferView"] = json!(doc.push_view(data, (stride != esize).then_some(stride), ARRAY_BUFFER));
                     }
-                    if let Some(entries) = &el.sparse {
+                    if let Some(entries) = &entries {
                         // Kept sparse: each substitution follows its vertex and its copies.
                         let mut at: HashMap<usize, &[u8]> = HashMap::new();
                         for (t, v) in entries {
@@ -408,8 +497,8 @@ impl GltfDoc {
                         let mut ix: Vec<u8> = hits.iter().flat_map(|(j, _)| if wide { (*j as u32).to_le_bytes().to_vec() } else { (*j as u16).to_le_bytes().to_vec() }).collect();
                         align4(&mut ix);
                         let vals: Vec<u8> = hits.iter().flat_map(|(_, v)| v.to_vec()).collect();
-                        let iview = doc.push_view_untargeted(&ix);
-                        let vview = doc.push_view_untargeted(&vals);
+                        let iview = doc.push_view_untargeted(ix);
+                        let vview = doc.push_view_untargeted(vals);
                         new["sparse"] = json!({ "count": hits.len(),
                             "indices": { "bufferView": iview, "componentType": if wide { 5125 } else { 5123 } },
                             "values": { "bufferView": vview } });
@@ -437,9 +526,12 @@ impl GltfDoc {
                 5123 => gltf::accessor::DataType::U16,
                 _ => gltf::accessor::DataType::U32,
             });
-            let mut data: Vec<u8> = tris.iter().flatten().flat_map(|&i| i.to_le_bytes()[..size].to_vec()).collect();
+            let mut data: Vec<u8> = Vec::with_capacity(tris.len() * 3 * size + 3);
+            for &i in tris.iter().flatten() {
+                data.extend_from_slice(&i.to_le_bytes()[..size]);
+            }
             align4(&mut data);
-            let view = self.push_view(&data, None, ELEMENT_ARRAY_BUFFER);
+            let view = self.push_view(data, None, ELEMENT_ARRAY_BUFFER);
             let acc = json!({ "bufferView": view, "componentType": ctype, "count": tris.len() * 3, "type": "SCALAR" });
             let existing = indices.as_ref().and_then(Value::as_u64);
             indices = Some(json!(self.put_accessor(existing, &uses, acc)));
@@ -448,31 +540,38 @@ impl GltfDoc {
             }
         }
         // The new attributes, one value per output vertex.
-        for (a, (nc, f)) in attrs.iter().zip(&flats) {
-            let nc = *nc;
-            let mut vals = vec![0f32; m * nc];
-            for v in 0..m {
-                match corner_of.get(v).copied().flatten() {
-                    Some(c) => vals[v * nc..(v + 1) * nc].copy_from_slice(&f[c * nc..(c + 1) * nc]),
-                    None if a.name == "TANGENT" && nc == 4 => vals[v * 4..v * 4 + 4].copy_from_slice(&[1.0, 0.0, 0.0, 1.0]),
-                    None => {}
+        for (a, src) in attrs.iter().zip(&sources) {
+            let nc = a.values.components();
+            let mut bytes = vec![0u8; m * nc * 4];
+            let default_tangent = [1.0f32, 0.0, 0.0, 1.0];
+            for (v, out) in bytes.chunks_exact_mut(nc * 4).enumerate() {
+                let value: &[f32] = match corner_of.get(v).copied().flatten() {
+                    Some(c) => src.at(c),
+                    None if a.name == "TANGENT" && nc == 4 => &default_tangent,
+                    None => continue,
+                };
+                for (o, x) in out.chunks_exact_mut(4).zip(value) {
+                    o.copy_from_slice(&x.to_le_bytes());
                 }
             }
-            let bytes: Vec<u8> = vals.iter().flat_map(|x| x.to_le_bytes()).collect();
-            let view = self.push_view(&bytes, None, ARRAY_BUFFER);
+            let value_of = |v: usize, c: usize| f32::from_le_bytes(bytes[(v * nc + c) * 4..(v * nc + c) * 4 + 4].try_into().expect("4 bytes"));
             let ty = match nc {
                 1 => "SCALAR",
                 2 => "VEC2",
                 3 => "VEC3",
                 _ => "VEC4",
             };
-            let mut acc = json!({ "bufferView": view, "componentType": FLOAT, "count": m, "type": ty });
             let existing = attributes.get(&a.name).and_then(Value::as_u64);
             // Replacing an accessor that states its bounds: state the new ones.
-            if existing.is_some_and(|i| self.json["accessors"][i as usize].get("min").is_some()) {
-                let bound = |f: fn(f32, f32) -> f32| (0..nc).map(|c| (0..m).map(|v| vals[v * nc + c]).reduce(f).unwrap_or(0.0)).collect::<Vec<f32>>();
-                acc["min"] = json!(bound(f32::min));
-                acc["max"] = json!(bound(f32::max));
+            let bounds = existing.is_some_and(|i| self.json["accessors"][i as usize].get("min").is_some()).then(|| {
+                let bound = |f: fn(f32, f32) -> f32| (0..nc).map(|c| (0..m).map(|v| value_of(v, c)).reduce(f).unwrap_or(0.0)).collect::<Vec<f32>>();
+                (bound(f32::min), bound(f32::max))
+            });
+            let view = self.push_view(bytes, None, ARRAY_BUFFER);
+            let mut acc = json!({ "bufferView": view, "componentType": FLOAT, "count": m, "type": ty });
+            if let Some((lo, hi)) = bounds {
+                acc["min"] = json!(lo);
+                acc["max"] = json!(hi);
             }
             attributes[&a.name] = json!(self.put_accessor(existing, &uses, acc));
         }
@@ -484,184 +583,5 @@ impl GltfDoc {
             }
         }
         Ok(EditReport { vertices_before: n, vertices_after: m })
-    }
-
-    /// Writes the document at `path`: `.glb` (binary) or else `.gltf` (JSON),
-    /// atomically, with external buffers and images copied beside it when
-    /// `path` is in another folder. See the README's "glTF output" for where
-    /// the added data goes. Refuses to overwrite a different existing file
-    /// of the same name as an external file being copied.
-    pub fn write(&self, path: &Path) -> Result<(), MeshError> {
-        let files = self.files(path)?;
-        // All or nothing: every temporary first, then the renames (main file last).
-        let mut temps = Vec::new();
-        for (dest, data) in &files {
-            match write_temp(dest, data) {
-                Ok(t) => temps.push((t, dest.clone())),
-                Err(e) => {
-                    temps.iter().for_each(|(t, _)| drop(std::fs::remove_file(t)));
-                    return Err(e);
-                }
-            }
-        }
-        for (k, (t, dest)) in temps.iter().enumerate() {
-            if let Err(source) = std::fs::rename(t, dest) {
-                temps[k..].iter().for_each(|(t, _)| drop(std::fs::remove_file(t)));
-                return Err(MeshError::Io { file: dest.display().to_string(), action: "cannot write", source });
-            }
-        }
-        Ok(())
-    }
-
-    /// The files [`GltfDoc::write`] would write for `path`, each with its
-    /// bytes, the document itself last: the external buffers and images to
-    /// copy beside it (those already there with the same bytes left out)
-    /// and the `.glb` or `.gltf`. For a caller that stages its own outputs.
-    pub fn files(&self, path: &Path) -> Result<Vec<(PathBuf, Vec<u8>)>, MeshError> {
-        let out = path.display().to_string();
-        let glb = path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("glb"));
-        let out_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        let mut json = self.json.clone();
-        let bin_index = self.sources.iter().position(|s| *s == BufferSource::Bin);
-        let has_added = !self.added.is_empty();
-        let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
-        let rebase = |json: &mut Value, buffer: usize, base: usize| {
-            for &v in &self.added_views {
-                let view = &mut json["bufferViews"][v];
-                let off = view["byteOffset"].as_u64().unwrap_or(0) as usize;
-                view["buffer"] = json!(buffer);
-                view["byteOffset"] = json!(off + base);
-            }
-        };
-        let extended = |b: usize| {
-            let mut data = self.buffers[b].to_vec();
-            if has_added {
-                align4(&mut data);
-                let base = data.len();
-                data.extend_from_slice(&self.added);
-                (data, base)
-            } else {
-                (data, 0)
-            }
-        };
-        let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
-        let external_names: Vec<String> = json["buffers"]
-            .as_array()
-            .into_iter()
-            .flatten()
-            .filter_map(|b| b["uri"].as_str().map(crate::uri::percent_decode))
-            .chain(self.images.iter().map(|(u, _)| crate::uri::percent_decode(u)))
-            .collect();
-        let bin_name = ["", ".texspace", ".texspace2"]
-            .iter()
-            .map(|x| format!("{stem}{x}.bin"))
-            .find(|n| !external_names.contains(n))
-            .unwrap_or_else(|| format!("{stem}.texspace-{}.bin", std::process::id()));
-        let mut bin_chunk = None;
-        let mut embedded0 = false;
-        match (glb, bin_index) {
-            (true, Some(b)) => {
-                let (data, base) = extended(b);
-                if has_added {
-                    json["buffers"][b]["byteLength"] = json!(data.len());
-                    rebase(&mut json, b, base);
-                }
-                bin_chunk = Some(data);
-            }
-            (true, None) if !self.buffers.is_empty() => {
-                // Buffer 0 (a data URI or a file) becomes the BIN chunk: a GLB is self-contained.
-                let (data, base) = extended(0);
-                if let Some(o) = json["buffers"][0].as_object_mut() {
-                    o.remove("uri");
-                }
-                if has_added {
-                    json["buffers"][0]["byteLength"] = json!(data.len());
-                    rebase(&mut json, 0, base);
-                }
-                bin_chunk = Some(data);
-                embedded0 = true;
-            }
-            (true, None) => {
-                if has_added {
-                    for v in json["bufferViews"].as_array_mut().into_iter().flatten() {
-                        let b = v["buffer"].as_u64().unwrap_or(0);
-                        v["buffer"] = json!(b + 1);
-                    }
-                    let bufs = json.as_object_mut().expect("object").entry("buffers").or_insert(json!([]));
-                    bufs.as_array_mut().expect("buffers array").insert(0, json!({ "byteLength": self.added.len() }));
-                    rebase(&mut json, 0, 0);
-                    bin_chunk = Some(self.added.clone());
-                }
-            }
-            (false, Some(b)) => {
-                let (data, base) = extended(b);
-                json["buffers"][b]["uri"] = json!(bin_name);
-                if has_added {
-                    json["buffers"][b]["byteLength"] = json!(data.len());
-                    rebase(&mut json, b, base);
-                }
-                files.push((out_dir.join(&bin_name), data));
-            }
-            (false, None) => {
-                if has_added {
-                    let inline = self.sources.iter().all(|s| *s == BufferSource::DataUri);
-                    let uri = if inline {
-                        format!("data:application/octet-stream;base64,{}", base64::engine::general_purpose::STANDARD.encode(&self.added))
-                    } else {
-                        files.push((out_dir.join(&bin_name), self.added.clone()));
-                        bin_name.clone()
-                    };
-                    let bufs = json.as_object_mut().expect("object").entry("buffers").or_insert(json!([]));
-                    let bufs = bufs.as_array_mut().expect("buffers array");
-                    bufs.push(json!({ "byteLength": self.added.len(), "uri": uri }));
-                    let b = bufs.len() - 1;
-                    rebase(&mut json, b, 0);
-                }
-            }
-        }
-        // External files the document names, copied beside the output.
-        let mut copies: Vec<(PathBuf, &Path)> = Vec::new();
-        for (i, s) in self.sources.iter().enumerate().skip(usize::from(embedded0)) {
-            if let (BufferSource::External(src), Some(uri)) = (s, self.json["buffers"][i]["uri"].as_str()) {
-                copies.push((out_dir.join(crate::uri::percent_decode(uri)), src));
-            }
-        }
-        for (uri, src) in &self.images {
-            copies.push((out_dir.join(crate::uri::percent_decode(uri)), src));
-        }
-        for (dest, src) in copies {
-            if std::fs::canonicalize(&dest).ok().as_deref() == Some(src) {
-                continue;
-            }
-            let data = std::fs::read(src).map_err(|source| MeshError::Io { file: src.display().to_string(), action: "cannot read", source })?;
-            if let Ok(existing) = std::fs::read(&dest) {
-                if existing == data {
-                    continue;
-                }
-                return Err(MeshError::Unsupported {
-                    file: out.clone(),
-                    reason: format!("{} exists and differs from {}, which the document names; not overwritten", dest.display(), src.display()),
-                });
-            }
-            if let Some(d) = dest.parent() {
-                std::fs::create_dir_all(d).map_err(|source| MeshError::Io { file: d.display().to_string(), action: "cannot create folder", source })?;
-            }
-            files.push((dest, data));
-        }
-        let main = if glb {
-            let js = serde_json::to_vec(&json).expect("JSON values always serialise");
-            let g = gltf::binary::Glb {
-                header: gltf::binary::Header { magic: *b"glTF", version: 2, length: 0 },
-                json: js.into(),
-                bin: bin_chunk.map(Into::into),
-            };
-            g.to_vec().map_err(|e| MeshError::Unsupported { file: out.clone(), reason: format!("cannot build the GLB: {e}") })?
-        } else {
-            let mut v = serde_json::to_vec_pretty(&json).expect("JSON values always serialise");
-            v.push(b'\n');
-            v
-        };
-        files.push((path.to_path_buf(), main));
-        Ok(files)
     }
 }

@@ -9,10 +9,11 @@ use std::collections::HashMap;
 use std::path::Path;
 
 use base64::Engine as _;
-use gltf::accessor::{DataType, Dimensions};
+use gltf::accessor::Dimensions;
 use gltf::mesh::{Mode, Semantic};
 
 use crate::error::{Location, MeshError};
+use crate::gltf_accessor::{read_floats, read_indices, read_vecs};
 use crate::mesh::{weld_ids, Mesh, Primitive, ReadOptions};
 
 /// Reads a glTF 2.0 asset (JSON `.gltf` or binary `.glb`, detected from the
@@ -82,8 +83,10 @@ struct Job {
 }
 
 /// Parses and validates a glTF document (JSON or GLB) with the `gltf` crate,
-/// checking first what its validation would otherwise panic on, and the version.
-pub(crate) fn parse_document(bytes: &[u8], file: &str) -> Result<gltf::Gltf, MeshError> {
+/// checking first what its validation would otherwise panic on, and the
+/// version. Returns the document and, for a GLB, its BIN chunk as a range of
+/// `bytes` (borrowed, not copied: the caller reads accessors from it in place).
+pub(crate) fn parse_document(bytes: &[u8], file: &str) -> Result<(gltf::Document, Option<std::ops::Range<usize>>), MeshError> {
     let invalid = |e: gltf::Error| {
         MeshError::malformed(
             file,
@@ -91,10 +94,21 @@ pub(crate) fn parse_document(bytes: &[u8], file: &str) -> Result<gltf::Gltf, Mes
             format!("not a valid glTF 2.0 document: {e}"),
         )
     };
-    let raw = gltf::Gltf::from_slice_without_validation(bytes).map_err(invalid)?;
+    let (json, bin) = if bytes.starts_with(b"glTF") {
+        let glb = gltf::binary::Glb::from_slice(bytes).map_err(invalid)?;
+        let json: gltf::json::Root = gltf::json::deserialize::from_slice(&glb.json).map_err(|e| invalid(gltf::Error::Deserialize(e)))?;
+        // The chunk is a subslice of `bytes`: its place by address.
+        let bin = glb.bin.as_deref().map(|b| {
+            let start = b.as_ptr() as usize - bytes.as_ptr() as usize;
+            start..start + b.len()
+        });
+        (json, bin)
+    } else {
+        let json: gltf::json::Root = gltf::json::deserialize::from_slice(bytes).map_err(|e| invalid(gltf::Error::Deserialize(e)))?;
+        (json, None)
+    };
     // gltf-json 1.4's validation indexes the POSITION accessor before checking
     // that the index exists; check it first so validation cannot panic.
-    let json = raw.document.into_json();
     for (mi, m) in json.meshes.iter().enumerate() {
         for (pi, p) in m.primitives.iter().enumerate() {
             for (_, acc) in p.attributes.iter() {
@@ -116,18 +130,15 @@ pub(crate) fn parse_document(bytes: &[u8], file: &str) -> Result<gltf::Gltf, Mes
             }
         }
     }
-    let gltf = gltf::Gltf {
-        document: gltf::Document::from_json(json).map_err(invalid)?,
-        blob: raw.blob,
-    };
-    let version = &gltf.as_json().asset.version;
+    let document = gltf::Document::from_json(json).map_err(invalid)?;
+    let version = &document.as_json().asset.version;
     if version.split('.').next() != Some("2") {
         return Err(MeshError::Unsupported {
             file: file.into(),
             reason: format!("glTF version '{version}' (only 2.x)"),
         });
     }
-    Ok(gltf)
+    Ok((document, bin))
 }
 
 fn read_gltf_inner(
@@ -136,9 +147,9 @@ fn read_gltf_inner(
     file: &str,
     opts: &ReadOptions,
 ) -> Result<Mesh, MeshError> {
-    let gltf = parse_document(bytes, file)?;
-    let buffers = load_buffers(&gltf, base_dir, file)?;
-    let doc = &gltf.document;
+    let (document, bin) = parse_document(bytes, file)?;
+    let buffers = load_buffers(&document, bin.map(|r| &bytes[r]), base_dir, file)?;
+    let doc = &document;
 
     let mut warnings = Vec::new();
     let mut jobs: Vec<Job> = Vec::new();
@@ -273,6 +284,50 @@ fn read_gltf_inner(
             );
             let (base, vcount) = match cache.get(&key) {
                 Some(&v) => v,
+                None if job.matrix.is_none() => {
+                    // Local space: every attribute decoded straight from the
+                    // buffer into the mesh's arrays.
+                    let n = pos.count();
+                    let p = read_vecs::<3, _>(&pos, Dimensions::Vec3, &buffers, file, loc(Some(pos.index())), "position")?;
+                    let t = read_vecs::<2, _>(&uv, Dimensions::Vec2, &buffers, file, loc(Some(uv.index())), "texture coordinate")?;
+                    let count_check = |a: &gltf::Accessor| {
+                        if a.count() != n {
+                            Err(MeshError::malformed(file, loc(Some(a.index())), format!("attribute has {} elements but POSITION has {n}", a.count())))
+                        } else {
+                            Ok(())
+                        }
+                    };
+                    count_check(&uv)?;
+                    let nv = nrm.as_ref().map(|a| count_check(a).and_then(|_| read_vecs::<3, _>(a, Dimensions::Vec3, &buffers, file, loc(Some(a.index())), "normal"))).transpose()?;
+                    let tv = tan.as_ref().map(|a| count_check(a).and_then(|_| read_vecs::<4, _>(a, Dimensions::Vec4, &buffers, file, loc(Some(a.index())), "tangent"))).transpose()?;
+                    let base = mesh.positions.len();
+                    if base + n > u32::MAX as usize {
+                        return Err(MeshError::Unsupported { file: file.into(), reason: "more than 2^32 vertices".into() });
+                    }
+                    mesh.positions.extend_from_slice(&p);
+                    if opts.flip_v {
+                        mesh.uvs.extend(t.iter().map(|&[s, v]| [s, 1.0 - v]));
+                    } else {
+                        mesh.uvs.extend_from_slice(&t);
+                    }
+                    match nv {
+                        Some(v) => {
+                            normals.extend_from_slice(&v);
+                            with_normals += n;
+                        }
+                        None => normals.resize(base + n, [0.0; 3]),
+                    }
+                    match tv {
+                        Some(v) => {
+                            tangents.extend_from_slice(&v);
+                            with_tangents += n;
+                        }
+                        None => tangents.resize(base + n, [0.0; 4]),
+                    }
+                    let v = (base as u32, n as u32);
+                    cache.insert(key, v);
+                    v
+                }
                 None => {
                     let n = pos.count();
                     let p = read_floats(
@@ -511,8 +566,12 @@ fn normalize(v: [f64; 3]) -> [f64; 3] {
     }
 }
 
+/// Every buffer's bytes: the GLB BIN chunk `blob` borrowed, data URIs
+/// decoded, external files read (inside `base_dir` only, no longer than
+/// their `byteLength`).
 pub(crate) fn load_buffers<'g>(
-    gltf: &'g gltf::Gltf,
+    gltf: &gltf::Document,
+    blob: Option<&'g [u8]>,
     base_dir: Option<&Path>,
     file: &str,
 ) -> Result<Vec<Cow<'g, [u8]>>, MeshError> {
@@ -523,7 +582,7 @@ pub(crate) fn load_buffers<'g>(
             index: b.index(),
         };
         let data: Cow<[u8]> = match b.source() {
-            gltf::buffer::Source::Bin => match gltf.blob.as_deref() {
+            gltf::buffer::Source::Bin => match blob {
                 Some(blob) => Cow::Borrowed(blob),
                 None => {
                     return Err(MeshError::malformed(
@@ -580,193 +639,4 @@ pub(crate) fn load_buffers<'g>(
         out.push(data);
     }
     Ok(out)
-}
-
-pub(crate) fn component_size(t: DataType) -> usize {
-    match t {
-        DataType::I8 | DataType::U8 => 1,
-        DataType::I16 | DataType::U16 => 2,
-        DataType::U32 | DataType::F32 => 4,
-    }
-}
-
-pub(crate) fn decode(b: &[u8], t: DataType, normalized: bool) -> f64 {
-    match (t, normalized) {
-        (DataType::I8, false) => b[0] as i8 as f64,
-        (DataType::I8, true) => (b[0] as i8 as f64 / 127.0).max(-1.0),
-        (DataType::U8, false) => b[0] as f64,
-        (DataType::U8, true) => b[0] as f64 / 255.0,
-        (DataType::I16, false) => i16::from_le_bytes([b[0], b[1]]) as f64,
-        (DataType::I16, true) => (i16::from_le_bytes([b[0], b[1]]) as f64 / 32767.0).max(-1.0),
-        (DataType::U16, false) => u16::from_le_bytes([b[0], b[1]]) as f64,
-        (DataType::U16, true) => u16::from_le_bytes([b[0], b[1]]) as f64 / 65535.0,
-        (DataType::U32, false) => u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
-        (DataType::U32, true) => u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64 / 4294967295.0,
-        (DataType::F32, _) => f32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
-    }
-}
-
-/// The bytes of a buffer view, bounds-checked.
-pub(crate) fn view_bytes<'b>(
-    view: &gltf::buffer::View,
-    buffers: &'b [Cow<[u8]>],
-    file: &str,
-) -> Result<&'b [u8], MeshError> {
-    let loc = Location::Gltf {
-        what: "bufferView",
-        index: view.index(),
-    };
-    let buf = buffers
-        .get(view.buffer().index())
-        .ok_or_else(|| MeshError::malformed(file, loc.clone(), "refers to a missing buffer"))?;
-    view.offset()
-        .checked_add(view.length())
-        .and_then(|end| buf.get(view.offset()..end))
-        .ok_or_else(|| MeshError::malformed(file, loc, "extends past the end of its buffer"))
-}
-
-/// All components of an accessor as f64 (sparse substitution applied), bounds-checked.
-pub(crate) fn read_components(
-    acc: &gltf::Accessor,
-    buffers: &[Cow<[u8]>],
-    file: &str,
-    loc: Location,
-) -> Result<Vec<f64>, MeshError> {
-    let dims = acc.dimensions();
-    let ncomp = dims.multiplicity();
-    if matches!(dims, Dimensions::Mat2 | Dimensions::Mat3 | Dimensions::Mat4) {
-        return Err(MeshError::Unsupported {
-            file: file.into(),
-            reason: format!("{loc}: matrix accessor"),
-        });
-    }
-    let ty = acc.data_type();
-    let csize = component_size(ty);
-    let esize = csize * ncomp;
-    let count = acc.count();
-    let bad = |m: &str| MeshError::malformed(file, loc.clone(), m.to_string());
-    let mut out: Vec<f64>;
-    match acc.view() {
-        Some(view) => {
-            let data = view_bytes(&view, buffers, file)?;
-            let stride = view.stride().unwrap_or(esize);
-            if stride < esize {
-                return Err(bad("byteStride smaller than the element size"));
-            }
-            if count > 0 {
-                let need = stride
-                    .checked_mul(count - 1)
-                    .and_then(|x| x.checked_add(esize))
-                    .and_then(|x| x.checked_add(acc.offset()))
-                    .ok_or_else(|| bad("accessor size overflows"))?;
-                if need > data.len() {
-                    return Err(bad("accessor extends past the end of its bufferView"));
-                }
-            }
-            out = Vec::with_capacity(count * ncomp);
-            for i in 0..count {
-                let start = acc.offset() + i * stride;
-                for c in 0..ncomp {
-                    let o = start + c * csize;
-                    out.push(decode(&data[o..o + csize], ty, acc.normalized()));
-                }
-            }
-        }
-        None => {
-            if count > (1 << 20) {
-                return Err(bad("accessor without bufferView is implausibly large"));
-            }
-            out = vec![0.0; count * ncomp];
-        }
-    }
-    if let Some(sp) = acc.sparse() {
-        let n = sp.count();
-        let iv = sp.indices();
-        let it = match iv.index_type() {
-            gltf::accessor::sparse::IndexType::U8 => DataType::U8,
-            gltf::accessor::sparse::IndexType::U16 => DataType::U16,
-            gltf::accessor::sparse::IndexType::U32 => DataType::U32,
-        };
-        let idata = view_bytes(&iv.view(), buffers, file)?;
-        let vv = sp.values();
-        let vdata = view_bytes(&vv.view(), buffers, file)?;
-        let isz = component_size(it);
-        let ok_i = n
-            .checked_mul(isz)
-            .and_then(|x| x.checked_add(iv.offset()))
-            .is_some_and(|e| e <= idata.len());
-        let ok_v = n
-            .checked_mul(esize)
-            .and_then(|x| x.checked_add(vv.offset()))
-            .is_some_and(|e| e <= vdata.len());
-        if !ok_i || !ok_v {
-            return Err(bad("sparse indices or values extend past their bufferView"));
-        }
-        for k in 0..n {
-            let o = iv.offset() + k * isz;
-            let target = decode(&idata[o..o + isz], it, false) as usize;
-            if target >= count {
-                return Err(bad("sparse index out of range"));
-            }
-            for c in 0..ncomp {
-                let o = vv.offset() + k * esize + c * csize;
-                out[target * ncomp + c] = decode(&vdata[o..o + csize], ty, acc.normalized());
-            }
-        }
-    }
-    Ok(out)
-}
-
-pub(crate) fn read_floats(
-    acc: &gltf::Accessor,
-    want: Dimensions,
-    buffers: &[Cow<[u8]>],
-    file: &str,
-    loc: Location,
-    what: &'static str,
-) -> Result<Vec<f64>, MeshError> {
-    if acc.dimensions() != want {
-        return Err(MeshError::malformed(
-            file,
-            loc,
-            format!(
-                "{what} accessor is {:?}, expected {want:?}",
-                acc.dimensions()
-            ),
-        ));
-    }
-    let v = read_components(acc, buffers, file, loc.clone())?;
-    if !v.iter().all(|x| x.is_finite() && (*x as f32).is_finite()) {
-        return Err(MeshError::NonFinite {
-            file: file.into(),
-            location: loc,
-            what,
-        });
-    }
-    Ok(v)
-}
-
-pub(crate) fn read_indices(
-    acc: &gltf::Accessor,
-    buffers: &[Cow<[u8]>],
-    file: &str,
-    loc: Location,
-) -> Result<Vec<u32>, MeshError> {
-    if acc.dimensions() != Dimensions::Scalar
-        || !matches!(
-            acc.data_type(),
-            DataType::U8 | DataType::U16 | DataType::U32
-        )
-    {
-        return Err(MeshError::malformed(
-            file,
-            loc,
-            "indices accessor must be an unsigned integer SCALAR",
-        ));
-    }
-    // f64 holds every u32 exactly.
-    Ok(read_components(acc, buffers, file, loc)?
-        .into_iter()
-        .map(|x| x as u32)
-        .collect())
 }

@@ -40,6 +40,34 @@ impl AttributeValues {
             AttributeValues::Vec4(_) => "VEC4",
         }
     }
+    /// Components per value (1 to 4).
+    pub(crate) fn components(&self) -> usize {
+        match self {
+            AttributeValues::Scalar(_) => 1,
+            AttributeValues::Vec2(_) => 2,
+            AttributeValues::Vec3(_) => 3,
+            AttributeValues::Vec4(_) => 4,
+        }
+    }
+    /// Value `i`'s components.
+    #[inline]
+    pub(crate) fn value(&self, i: usize) -> &[f32] {
+        match self {
+            AttributeValues::Scalar(v) => std::slice::from_ref(&v[i]),
+            AttributeValues::Vec2(v) => &v[i],
+            AttributeValues::Vec3(v) => &v[i],
+            AttributeValues::Vec4(v) => &v[i],
+        }
+    }
+    /// Every component of every value, in order.
+    pub(crate) fn all(&self) -> &[f32] {
+        match self {
+            AttributeValues::Scalar(v) => v,
+            AttributeValues::Vec2(v) => v.as_flattened(),
+            AttributeValues::Vec3(v) => v.as_flattened(),
+            AttributeValues::Vec4(v) => v.as_flattened(),
+        }
+    }
     pub(crate) fn flat(&self) -> Vec<f32> {
         match self {
             AttributeValues::Scalar(v) => v.clone(),

@@ -40,9 +40,11 @@
 #![warn(missing_docs)]
 
 mod error;
+mod gltf_accessor;
 mod gltf_doc;
 mod gltf_edit;
 mod gltf_image;
+mod gltf_out;
 mod gltf_read;
 mod gltf_write;
 mod mesh;
@@ -60,6 +62,7 @@ pub use error::{Location, MeshError};
 pub use gltf_doc::{GltfDoc, PrimitiveGeometry, PrimitiveInfo};
 pub use gltf_edit::{CornerAttribute, EditReport};
 pub use gltf_image::{MaterialMap, MaterialTexture};
+pub use gltf_out::OutputFile;
 pub use gltf_read::read_gltf;
 pub use mikk::{mikktspace_corners, MikkTangents};
 pub use mtl::{read_obj_material, ObjMaterial};

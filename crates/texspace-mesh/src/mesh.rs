@@ -266,14 +266,65 @@ impl Mesh {
 }
 
 pub(crate) fn weld_ids(positions: &[[f32; 3]]) -> Vec<u32> {
-    let mut map: HashMap<[u32; 3], u32> = HashMap::with_capacity(positions.len());
+    let mut map: HashMap<u128, u32, WeldState> = HashMap::with_capacity_and_hasher(positions.len(), WeldState::new());
     positions
         .iter()
         .map(|&p| {
             let next = map.len() as u32;
-            *map.entry(position_key(p)).or_insert(next)
+            let [x, y, z] = position_key(p);
+            *map.entry(x as u128 | (y as u128) << 32 | (z as u128) << 64).or_insert(next)
         })
         .collect()
+}
+
+/// The hasher of the position weld: one folded 64×64→128-bit multiply of
+/// the 96-bit key with two seeds (the construction of foldhash and
+/// aHash's fallback), several times faster than std's SipHash on the
+/// million-key maps large meshes make. The seeds are random per process
+/// (drawn from std's `RandomState`), so a hostile file cannot choose
+/// positions that all collide.
+#[derive(Clone, Copy)]
+struct WeldState([u64; 2]);
+
+impl WeldState {
+    fn new() -> WeldState {
+        use std::hash::BuildHasher;
+        let r = std::collections::hash_map::RandomState::new();
+        WeldState([r.hash_one(0x5eed_u64) | 1, r.hash_one(0xf01d_u64)])
+    }
+}
+
+struct WeldHasher {
+    seeds: [u64; 2],
+    h: u64,
+}
+
+#[inline]
+fn fold(a: u64, b: u64) -> u64 {
+    let p = a as u128 * b as u128;
+    p as u64 ^ (p >> 64) as u64
+}
+
+impl std::hash::BuildHasher for WeldState {
+    type Hasher = WeldHasher;
+    fn build_hasher(&self) -> WeldHasher {
+        WeldHasher { seeds: self.0, h: 0 }
+    }
+}
+
+impl std::hash::Hasher for WeldHasher {
+    fn finish(&self) -> u64 {
+        self.h
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.h = fold(self.h ^ b as u64 ^ self.seeds[0], self.seeds[1] | 1);
+        }
+    }
+    #[inline]
+    fn write_u128(&mut self, x: u128) {
+        self.h = fold(x as u64 ^ self.seeds[0], (x >> 64) as u64 ^ self.seeds[1]);
+    }
 }
 
 pub(crate) fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {

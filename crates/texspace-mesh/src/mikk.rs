@@ -24,7 +24,7 @@ struct Geo<'a> {
     normals: &'a [[f32; 3]],
     uvs: &'a [[f32; 2]],
     triangles: &'a [[u32; 3]],
-    out: Vec<Option<[f32; 4]>>,
+    out: Vec<[f32; 4]>,
 }
 
 impl bevy_mikktspace::Geometry for Geo<'_> {
@@ -45,7 +45,7 @@ impl bevy_mikktspace::Geometry for Geo<'_> {
         [t[0], 1.0 - t[1]]
     }
     fn set_tangent(&mut self, ts: Option<bevy_mikktspace::TangentSpace>, f: usize, v: usize) {
-        self.out[3 * f + v] = ts.map(|t| t.tangent_encoded());
+        self.out[3 * f + v] = ts.map_or([f32::NAN; 4], |t| t.tangent_encoded());
     }
 }
 
@@ -74,26 +74,20 @@ fn perpendicular(n: [f32; 3]) -> [f32; 3] {
 /// Like the reference code, corners identical in position, normal and
 /// texture coordinate are welded before the tangents are averaged.
 pub fn mikktspace_corners(positions: &[[f32; 3]], normals: &[[f32; 3]], uvs: &[[f32; 2]], triangles: &[[u32; 3]]) -> MikkTangents {
-    let mut g = Geo { positions, normals, uvs, triangles, out: vec![None; triangles.len() * 3] };
+    // Written in place: NaN marks a corner MikkTSpace gave nothing for.
+    let mut g = Geo { positions, normals, uvs, triangles, out: vec![[f32::NAN; 4]; triangles.len() * 3] };
     // The error type has no variants: generation cannot fail.
     let _ = bevy_mikktspace::generate_tangents(&mut g);
     let mut fallback = 0;
-    let corners = g
-        .out
-        .iter()
-        .enumerate()
-        .map(|(c, t)| {
-            let ok = t.filter(|t| {
-                let l = (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt();
-                t.iter().all(|x| x.is_finite()) && (l - 1.0).abs() < 1e-3
-            });
-            ok.unwrap_or_else(|| {
-                fallback += 1;
-                let n = normals[triangles[c / 3][c % 3] as usize];
-                let p = perpendicular(n);
-                [p[0], p[1], p[2], 1.0]
-            })
-        })
-        .collect();
+    let mut corners = g.out;
+    for (c, t) in corners.iter_mut().enumerate() {
+        let l = (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt();
+        if !(t.iter().all(|x| x.is_finite()) && (l - 1.0).abs() < 1e-3) {
+            fallback += 1;
+            let n = normals[triangles[c / 3][c % 3] as usize];
+            let p = perpendicular(n);
+            *t = [p[0], p[1], p[2], 1.0];
+        }
+    }
     MikkTangents { corners, fallback }
 }

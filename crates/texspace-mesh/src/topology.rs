@@ -42,28 +42,49 @@ impl Mesh {
             .len()
             .min(self.uvs.len())
             .min(self.position_ids.len());
-        // (lo id, hi id, uv at lo, uv at hi)
-        let mut sides: Vec<(u32, u32, [u32; 2], [u32; 2])> =
-            Vec::with_capacity(self.indices.len() * 3);
-        let mut collapsed = 0;
+        // (lo id, hi id, uv at lo, uv at hi), sorted. Sorted by a counting
+        // sort on the lo id (dense: ids are 0..max), then each lo id's few
+        // sides by a small sort: O(sides), the order of a full sort.
         let uvkey = |v: u32| self.uvs[v as usize].map(|c| if c == 0.0 { 0 } else { c.to_bits() });
-        for tri in &self.indices {
-            if tri.iter().any(|&i| i as usize >= n) {
-                continue;
-            }
+        let valid = |tri: &&[u32; 3]| tri.iter().all(|&i| (i as usize) < n);
+        let side = |tri: &[u32; 3], k: usize| {
+            let (a, b) = (tri[k], tri[(k + 1) % 3]);
+            let (pa, pb) = (self.position_ids[a as usize], self.position_ids[b as usize]);
+            (pa, pb, a, b)
+        };
+        let ids = self.position_ids[..n].iter().copied().max().map_or(0, |m| m as usize + 1);
+        let mut start = vec![0usize; ids + 1];
+        let mut collapsed = 0;
+        for tri in self.indices.iter().filter(valid) {
             for k in 0..3 {
-                let (a, b) = (tri[k], tri[(k + 1) % 3]);
-                let (pa, pb) = (self.position_ids[a as usize], self.position_ids[b as usize]);
-                if pa == pb {
-                    collapsed += 1;
-                } else if pa < pb {
-                    sides.push((pa, pb, uvkey(a), uvkey(b)));
-                } else {
-                    sides.push((pb, pa, uvkey(b), uvkey(a)));
+                let (pa, pb, _, _) = side(tri, k);
+                match pa.cmp(&pb) {
+                    std::cmp::Ordering::Equal => collapsed += 1,
+                    _ => start[pa.min(pb) as usize + 1] += 1,
                 }
             }
         }
-        sides.sort_unstable();
+        for i in 0..ids {
+            start[i + 1] += start[i];
+        }
+        let mut sides: Vec<(u32, u32, [u32; 2], [u32; 2])> = vec![(0, 0, [0; 2], [0; 2]); start[ids]];
+        let mut at = start.clone();
+        for tri in self.indices.iter().filter(valid) {
+            for k in 0..3 {
+                let (pa, pb, a, b) = side(tri, k);
+                let s = match pa.cmp(&pb) {
+                    std::cmp::Ordering::Equal => continue,
+                    std::cmp::Ordering::Less => (pa, pb, uvkey(a), uvkey(b)),
+                    std::cmp::Ordering::Greater => (pb, pa, uvkey(b), uvkey(a)),
+                };
+                sides[at[s.0 as usize]] = s;
+                at[s.0 as usize] += 1;
+            }
+        }
+        drop(at);
+        for w in start.windows(2) {
+            sides[w[0]..w[1]].sort_unstable();
+        }
         let mut topo = Topology {
             collapsed_sides: collapsed,
             ..Topology::default()

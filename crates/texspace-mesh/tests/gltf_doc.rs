@@ -96,3 +96,88 @@ fn mesh_with_corner_tangents_splits_where_corners_differ() {
         }
     }
 }
+
+/// A grid of `n × n` quads as a GLB (many shared vertices).
+fn grid_glb(n: usize) -> Vec<u8> {
+    let mut obj = String::new();
+    for j in 0..=n {
+        for i in 0..=n {
+            obj += &format!("v {i} {j} 0\nvt {} {}\n", i as f32 / n as f32, j as f32 / n as f32);
+        }
+    }
+    obj += "vn 0 0 1\n";
+    let w = n + 1;
+    for j in 0..n {
+        for i in 0..n {
+            let a = j * w + i + 1;
+            obj += &format!("f {a}/{a}/1 {}/{}/1 {}/{}/1\nf {a}/{a}/1 {}/{}/1 {}/{}/1\n", a + 1, a + 1, a + w + 1, a + w + 1, a + w + 1, a + w + 1, a + w, a + w);
+        }
+    }
+    let m = read_obj(obj.as_bytes(), "g", &ReadOptions::default()).unwrap();
+    glb_bytes(&m, &ExtraAttributes::default()).unwrap()
+}
+
+/// The split by its definition (a map from (vertex, values) to the output
+/// vertex, first value keeps the index, new ones appended in order of
+/// first use): what the chained splitter must reproduce.
+fn reference_split(n: usize, tris: &[[u32; 3]], value: impl Fn(usize) -> Vec<u32>) -> (usize, Vec<[u32; 3]>) {
+    let mut ids = std::collections::HashMap::new();
+    let mut used = vec![false; n];
+    let mut next = n as u32;
+    let out = tris
+        .iter()
+        .enumerate()
+        .map(|(t, tri)| {
+            std::array::from_fn(|k| {
+                let v = tri[k];
+                *ids.entry((v, value(3 * t + k))).or_insert_with(|| {
+                    if !std::mem::replace(&mut used[v as usize], true) {
+                        v
+                    } else {
+                        next += 1;
+                        next - 1
+                    }
+                })
+            })
+        })
+        .collect();
+    (next as usize, out)
+}
+
+#[test]
+fn indexed_attributes_equal_corner_attributes_and_the_split_its_definition() {
+    let bytes = grid_glb(12);
+    let base = GltfDoc::from_bytes(&bytes, None, "g.glb").unwrap();
+    let g = base.geometry(0, 0, 0).unwrap();
+    // Per "output vertex" values: a few distinct tangents (signs and
+    // directions, −0.0 against +0.0 too) scattered over the corners.
+    let distinct: Vec<[f32; 4]> = vec![[1.0, 0.0, 0.0, 1.0], [1.0, -0.0, 0.0, 1.0], [0.0, 1.0, 0.0, -1.0], [0.6, 0.8, 0.0, 1.0]];
+    let index: Vec<[u32; 3]> = (0..g.triangles.len()).map(|t| std::array::from_fn(|k| ((t * 7 + k * 3 + t / 5) % 11 % 4) as u32)).collect();
+    let corner_values: Vec<[f32; 4]> = index.iter().flatten().map(|&i| distinct[i as usize]).collect();
+    let (mut a, mut b) = (GltfDoc::from_bytes(&bytes, None, "g.glb").unwrap(), GltfDoc::from_bytes(&bytes, None, "g.glb").unwrap());
+    let ra = a.set_corner_attributes(0, 0, &g, &[CornerAttribute { name: "TANGENT".into(), values: AttributeValues::Vec4(corner_values.clone()) }]).unwrap();
+    let rb = b.set_indexed_attributes(0, 0, &g, &index, &[CornerAttribute { name: "TANGENT".into(), values: AttributeValues::Vec4(distinct.clone()) }]).unwrap();
+    assert_eq!(ra, rb);
+    let d = tempfile::tempdir().unwrap();
+    let (pa, pb) = (d.path().join("a.glb"), d.path().join("b.glb"));
+    a.write(&pa).unwrap();
+    b.write(&pb).unwrap();
+    assert_eq!(std::fs::read(&pa).unwrap(), std::fs::read(&pb).unwrap(), "indexed and per-corner edits differ");
+    // The streamed pieces are the bytes `files` gives.
+    let files = a.files(&pa).unwrap();
+    let pieces = a.output_files(&pa).unwrap();
+    assert_eq!(files.len(), pieces.len());
+    for (f, p) in files.iter().zip(&pieces) {
+        let mut w = Vec::new();
+        p.write_to(&mut w).unwrap();
+        assert_eq!((&f.0, &f.1), (&p.path, &w));
+        assert_eq!(p.len(), w.len() as u64);
+    }
+    // The split against its definition (-0.0 equal to +0.0).
+    let key = |c: usize| corner_values[c].iter().map(|x| if *x == 0.0 { 0 } else { x.to_bits() }).collect::<Vec<u32>>();
+    let (m, tris) = reference_split(g.positions.len(), &g.triangles, key);
+    assert_eq!(ra.vertices_after, m);
+    let h = GltfDoc::open(&pa).unwrap().geometry(0, 0, 0).unwrap();
+    assert_eq!(h.triangles, tris);
+    assert!(m > g.positions.len(), "the case must split vertices");
+}
