@@ -1,6 +1,6 @@
 //! Which triangle corners share a per-vertex frame (used by
-//! [`crate::vertex`]): the connected fans around each vertex, as MikkTSpace
-//! groups its corners.
+//! [`crate::vertex`]): the connected fans around one pooling key, as
+//! MikkTSpace groups its corners.
 //!
 //! Two corners are pooled when
 //!
@@ -16,6 +16,11 @@
 //!
 //! Degenerate triangles join nothing: their corners are attached afterwards
 //! by the caller.
+//!
+//! Every edge through a key has all its triangles among the key's corners,
+//! so the fans of one key are found from that key's corners alone (a
+//! union-find over a handful of corners), which lets the driver run keys in
+//! parallel and in any order with the same result.
 
 /// Cosine below which two adjacent triangles' normals count as more than
 /// 90° apart (a hard edge). Slightly below zero, so that round-off on an
@@ -23,21 +28,38 @@
 pub(crate) const HARD_EDGE_COSINE: f64 = -1e-4;
 
 /// How many of the following triangles on one (non-manifold) edge each
-/// triangle is compared with.
+/// triangle is compared with, in triangle order.
 const MAX_EDGE_PARTNERS: usize = 16;
 
-/// A triangle as the fan builder sees it.
-#[derive(Clone, Copy)]
-pub(crate) struct FanTriangle {
-    /// Pooling key of each corner.
+/// Up to this many corners at a key, every pair is compared directly: no
+/// edge through the key can then carry more than `1 + MAX_EDGE_PARTNERS`
+/// entries, so the partner limit never applies and the result is that of
+/// the edge lists.
+const PAIRWISE: usize = (1 + MAX_EDGE_PARTNERS) / 2;
+
+/// One corner at a key, as the fan builder sees it.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Corner {
+    /// Triangle number.
+    pub tri: u32,
+    /// Pooling keys of the triangle's three corners.
     pub keys: [u32; 3],
-    /// `0` for `Δ > 0`, `1` for `Δ < 0`, `u8::MAX` for a degenerate triangle.
-    pub group: u8,
-    /// Unit normal `n̂` (unused for degenerate triangles).
-    pub normal: [f64; 3],
+    /// Position of this corner in its triangle.
+    pub pos: u8,
+    /// False for a degenerate triangle (it joins nothing).
+    pub usable: bool,
 }
 
-fn find(parent: &mut [u32], mut x: u32) -> u32 {
+impl Corner {
+    /// Whether this corner is the first of its key in its triangle (a
+    /// triangle with a repeated key joins through its first such corner).
+    fn first(&self, key: u32) -> bool {
+        self.keys.iter().position(|&k| k == key) == Some(self.pos as usize)
+    }
+}
+
+/// The root of `x` (path halving).
+pub(crate) fn find(parent: &mut [u32], mut x: u32) -> u32 {
     while parent[x as usize] != x {
         let p = parent[x as usize];
         parent[x as usize] = parent[p as usize];
@@ -46,8 +68,8 @@ fn find(parent: &mut [u32], mut x: u32) -> u32 {
     x
 }
 
-/// Join two sets; the smaller slot number becomes the root (so a fan's
-/// root is its first corner in triangle order).
+/// Join two sets; the smaller index becomes the root (corners are in slot
+/// order, so a fan's root is its first corner in triangle order).
 fn union(parent: &mut [u32], a: u32, b: u32) {
     let (ra, rb) = (find(parent, a), find(parent, b));
     if ra != rb {
@@ -56,73 +78,87 @@ fn union(parent: &mut [u32], a: u32, b: u32) {
     }
 }
 
-/// For every corner slot `3·t + k`, the root slot of its fan (for a
-/// degenerate triangle, the slot itself). `keys` is the number of pooling
-/// keys (every key is below it).
-pub(crate) fn fans(tris: &[FanTriangle], keys: usize) -> Vec<u32> {
-    let slots = 3 * tris.len();
-    let mut parent: Vec<u32> = (0..slots as u32).collect();
-    // Every edge of every non-degenerate triangle, bucketed by its smaller
-    // key (a counting sort: linear), as (larger key, triangle, edge).
-    let edge = |tri: &FanTriangle, e: usize| (tri.keys[e], tri.keys[(e + 1) % 3]);
-    let mut start = vec![0u32; keys + 1];
-    for tri in tris.iter().filter(|t| t.group != u8::MAX) {
-        for e in 0..3 {
-            let (a, b) = edge(tri, e);
-            if a != b {
-                start[a.min(b) as usize + 1] += 1;
+/// The other endpoint of every edge of a triangle through `key` (once per
+/// edge: a triangle with a repeated key lists an endpoint twice).
+fn edges_through(keys: [u32; 3], key: u32) -> impl Iterator<Item = u32> {
+    (0..3).filter_map(move |e| {
+        let (a, b) = (keys[e], keys[(e + 1) % 3]);
+        if a == b {
+            None
+        } else if a == key {
+            Some(b)
+        } else if b == key {
+            Some(a)
+        } else {
+            None
+        }
+    })
+}
+
+/// Reusable buffers.
+#[derive(Default)]
+pub(crate) struct Scratch {
+    entries: Vec<(u32, u32, u32)>,
+}
+
+/// The fans of the corners at `key` (in slot order): on return `parent[i]`
+/// is the index of the root corner of corner `i`'s fan (itself for a
+/// degenerate triangle). `joinable(i, j)` says whether two corners'
+/// triangles may be joined (one sign of `Δ`, no hard edge).
+pub(crate) fn fans(corners: &[Corner], key: u32, joinable: impl Fn(usize, usize) -> bool, parent: &mut Vec<u32>, scratch: &mut Scratch) {
+    let m = corners.len();
+    parent.clear();
+    parent.extend(0..m as u32);
+    if m <= PAIRWISE {
+        for i in 0..m {
+            let a = &corners[i];
+            if !a.usable || !a.first(key) {
+                continue;
+            }
+            for j in i + 1..m {
+                let b = &corners[j];
+                if !b.usable || b.tri == a.tri || !b.first(key) {
+                    continue;
+                }
+                let shared = edges_through(a.keys, key).any(|x| edges_through(b.keys, key).any(|y| x == y));
+                if shared && joinable(i, j) {
+                    union(parent, i as u32, j as u32);
+                }
             }
         }
-    }
-    for k in 0..keys {
-        start[k + 1] += start[k];
-    }
-    let mut fill = start.clone();
-    let mut edges = vec![(0u32, 0u32); start[keys] as usize];
-    for (t, tri) in tris.iter().enumerate().filter(|(_, t)| t.group != u8::MAX) {
-        for e in 0..3 {
-            let (a, b) = edge(tri, e);
-            if a != b {
-                let lo = a.min(b) as usize;
-                edges[fill[lo] as usize] = (a.max(b), t as u32);
-                fill[lo] += 1;
+    } else {
+        // The edge lists through `key`: (other endpoint, triangle, corner),
+        // sorted, as a whole-mesh edge sort would give them.
+        let e = &mut scratch.entries;
+        e.clear();
+        for (i, c) in corners.iter().enumerate() {
+            if c.usable && c.first(key) {
+                e.extend(edges_through(c.keys, key).map(|x| (x, c.tri, i as u32)));
             }
         }
-    }
-    drop(fill);
-    for lo in 0..keys {
-        let bucket = &mut edges[start[lo] as usize..start[lo + 1] as usize];
-        bucket.sort_unstable();
+        e.sort_unstable();
         let mut i = 0;
-        while i < bucket.len() {
+        while i < e.len() {
             let mut j = i + 1;
-            while j < bucket.len() && bucket[j].0 == bucket[i].0 {
+            while j < e.len() && e[j].0 == e[i].0 {
                 j += 1;
             }
-            // Triangles i..j share the edge {lo, hi}: join their corners at
-            // both ends where they may be pooled. (Each triangle is tried
-            // against the next few only, so that a hostile edge shared by
-            // millions of triangles stays linear.)
-            let hi = bucket[i].0;
+            // Each triangle is tried against the next few on the edge only,
+            // so that a hostile edge shared by millions of triangles stays
+            // linear.
             for x in i..j {
                 for y in x + 1..j.min(x + 1 + MAX_EDGE_PARTNERS) {
-                    let (ta, tb) = (bucket[x].1 as usize, bucket[y].1 as usize);
-                    let (a, b) = (&tris[ta], &tris[tb]);
-                    let cos = a.normal[0] * b.normal[0] + a.normal[1] * b.normal[1] + a.normal[2] * b.normal[2];
-                    if ta == tb || a.group != b.group || cos.is_nan() || cos < HARD_EDGE_COSINE {
-                        continue;
-                    }
-                    for key in [lo as u32, hi] {
-                        let ka = a.keys.iter().position(|&k| k == key);
-                        let kb = b.keys.iter().position(|&k| k == key);
-                        if let (Some(ka), Some(kb)) = (ka, kb) {
-                            union(&mut parent, (3 * ta + ka) as u32, (3 * tb + kb) as u32);
-                        }
+                    let (a, b) = (e[x], e[y]);
+                    if a.1 != b.1 && joinable(a.2 as usize, b.2 as usize) {
+                        union(parent, a.2, b.2);
                     }
                 }
             }
             i = j;
         }
     }
-    (0..slots as u32).map(|s| find(&mut parent, s)).collect()
+    for i in 0..m as u32 {
+        let r = find(parent, i);
+        parent[i as usize] = r;
+    }
 }

@@ -35,18 +35,21 @@
 #![warn(missing_docs)]
 
 pub mod affine;
+mod adjacency;
 pub mod analysis;
 pub mod batch;
 pub mod count;
 mod fan;
 mod frame;
 pub mod kernel;
+mod par;
 pub mod reference;
 mod rule;
 pub mod scalar;
 #[allow(unsafe_code)]
 pub mod simd;
 pub mod vertex;
+mod vertex_reduce;
 
 pub use analysis::{analyze, is_isotropic, NormalScales, TriangleAnalysis, ISOTROPY_TOLERANCE};
 pub use batch::{BatchError, BatchOptions, Lights, MeshView, Stores, Summary};

@@ -75,12 +75,12 @@
 //! assert_eq!(v.matrix(2), [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
 //! ```
 
-use crate::fan;
-use crate::batch::{self, corner_indices, BatchError, BatchOptions, Lights, MeshView, Summary};
+use crate::adjacency::{self, key_bits};
+use crate::batch::{BatchError, BatchOptions, Lights, MeshView, Summary};
 use crate::frame::{Mode, Status};
 use crate::scalar::Real;
+use crate::vertex_reduce::{self, Source};
 use core::fmt;
-use std::collections::HashMap;
 
 /// What happened at an output vertex. A bit set; `0` is OK (every incident
 /// triangle was OK and of one sign).
@@ -224,21 +224,6 @@ impl<S: Real> VertexFrames<S> {
     }
 }
 
-#[derive(Clone, Copy, Default)]
-struct Acc {
-    w: f64,
-    dpds: [f64; 3],
-    dpdt: [f64; 3],
-    n: [f64; 3],
-    ba: f64,
-}
-
-#[derive(Clone, Copy, Default)]
-struct FallbackAcc {
-    count: f64,
-    rows: [[f64; 3]; 3],
-}
-
 fn f3<S: Real>(v: [S; 3]) -> [f64; 3] {
     v.map(|x| x.to_f64())
 }
@@ -266,30 +251,6 @@ fn unit(v: [f64; 3]) -> Option<[f64; 3]> {
         None
     }
 }
-fn add_to(acc: &mut [f64; 3], v: [f64; 3], w: f64) {
-    for k in 0..3 {
-        acc[k] += w * v[k];
-    }
-}
-
-/// Whether fan `a` outweighs fan `b` (ties: the earlier fan).
-fn heavier(acc: &[Acc], a: u32, b: u32) -> bool {
-    let (wa, wb) = (acc[a as usize].w, acc[b as usize].w);
-    wa > wb || (wa == wb && a < b)
-}
-
-/// The corner angle of a triangle at corner `k`, in positional space.
-fn corner_angle(p: &[[f64; 3]; 3], k: usize) -> f64 {
-    let e1 = sub(p[(k + 1) % 3], p[k]);
-    let e2 = sub(p[(k + 2) % 3], p[k]);
-    let a = dot(cross(e1, e2), cross(e1, e2)).sqrt().atan2(dot(e1, e2));
-    if a.is_finite() {
-        a
-    } else {
-        0.0
-    }
-}
-
 /// Which corners may share a frame (see the [module documentation](self)).
 #[derive(Clone, Copy, Debug)]
 pub struct Pooling<'a, S> {
@@ -319,7 +280,7 @@ impl<S> Default for Pooling<'_, S> {
 /// * `mesh`: the triangles (indexed or soup).
 /// * `position_ids`: optional welded position id per vertex (see the
 ///   [module documentation](self)); `None` keeps every vertex separate.
-/// * `frames`, `status`: one per triangle, as [`batch::frames`] gives them
+/// * `frames`, `status`: one per triangle, as [`crate::batch::frames`] gives them
 ///   in [`Mode::Direction`] (rows `∂p/∂s`, `∂p/∂t`, `(b/a)·n̂`; the fallback
 ///   matrix where the status is not OK).
 ///
@@ -339,36 +300,6 @@ pub fn from_triangle_frames<S: Real>(
     from_triangle_frames_with(mesh, &pooling, frames, status)
 }
 
-fn key_bits<S: Real>(x: S) -> u64 {
-    let x = x.to_f64();
-    if x == 0.0 {
-        0
-    } else {
-        x.to_bits()
-    }
-}
-
-/// Pooling key per input vertex: itself, or (welded position, uv bits,
-/// normal bits) numbered in first-seen order.
-fn pooling_keys<S: Real>(mesh: &MeshView<S>, pooling: &Pooling<S>) -> Vec<u32> {
-    let nv = mesh.positions.len();
-    match pooling.position_ids {
-        None => (0..nv as u32).collect(),
-        Some(ids) => {
-            let mut map: HashMap<(u32, [u64; 5]), u32> = HashMap::with_capacity(nv);
-            (0..nv)
-                .map(|v| {
-                    let uv = mesh.uvs[v];
-                    let n = pooling.normals.map_or([0u64; 3], |ns| ns[v].map(key_bits));
-                    let bits = [key_bits(uv[0]), key_bits(uv[1]), n[0], n[1], n[2]];
-                    let next = map.len() as u32;
-                    *map.entry((ids[v], bits)).or_insert(next)
-                })
-                .collect()
-        }
-    }
-}
-
 /// [`from_triangle_frames`] with the pooling spelled out ([`Pooling`]).
 ///
 /// Errors: lengths that disagree (frames, status, position ids, normals),
@@ -380,232 +311,42 @@ pub fn from_triangle_frames_with<S: Real>(
     status: &[Status],
 ) -> Result<VertexFrames<S>, BatchError> {
     let t = mesh.triangle_count()?;
-    let nv = mesh.positions.len();
-    let len = |what, expected, got| {
-        if expected != got {
-            Err(BatchError::OutputLength {
-                what,
-                expected,
-                got,
-            })
-        } else {
-            Ok(())
-        }
-    };
-    len("per-triangle frames", t, frames.len())?;
-    len("per-triangle status", t, status.len())?;
-    if let Some(ids) = pooling.position_ids {
-        len("position ids", nv, ids.len())?;
-    }
-    if let Some(ns) = pooling.normals {
-        len("normals", nv, ns.len())?;
-    }
-    let key = pooling_keys(mesh, pooling);
-    let nkey = key.iter().map(|&w| w as usize + 1).max().unwrap_or(0);
-
-    // Per triangle: its corners, sign group and unit normal; then the fans.
-    let mut corners = Vec::with_capacity(t);
-    let mut tris = Vec::with_capacity(t);
-    for tri in 0..t {
-        let ix = corner_indices(mesh, tri, nv)?;
-        corners.push(ix);
-        let m = frames[tri].map(f3);
-        let (group, normal) = if status[tri].is_ok() {
-            let c = ix.map(|v| mesh.uvs[v]);
-            let d0 = [c[1][0] - c[0][0], c[1][1] - c[0][1]];
-            let d1 = [c[2][0] - c[1][0], c[2][1] - c[1][1]];
-            let g = ((d0[0] * d1[1] - d1[0] * d0[1]) < S::from_f64(0.0)) as u8;
-            (g, unit(m[2]).unwrap_or([0.0; 3]))
-        } else {
-            (u8::MAX, [0.0; 3])
-        };
-        tris.push(fan::FanTriangle {
-            keys: ix.map(|v| key[v]),
-            group,
-            normal,
-        });
-    }
-    let root = fan::fans(&tris, nkey);
-
-    // Accumulate each fan (numbered densely in root order).
-    const NONE: u32 = u32::MAX;
-    let mut fan_of_root = vec![NONE; 3 * t];
-    let mut acc: Vec<Acc> = Vec::new();
-    let mut fan_group: Vec<u8> = Vec::new();
-    let mut fb = vec![FallbackAcc::default(); nkey];
-    for (tri, ix) in corners.iter().enumerate() {
-        let m = frames[tri].map(f3);
-        if tris[tri].group == u8::MAX {
-            for &v in ix {
-                let f = &mut fb[key[v] as usize];
-                f.count += 1.0;
-                for r in 0..3 {
-                    add_to(&mut f.rows[r], m[r], 1.0);
-                }
-            }
-            continue;
-        }
-        let p = ix.map(|v| f3(mesh.positions[v]));
-        let ba = dot(m[2], m[2]).sqrt();
-        let n = tris[tri].normal;
-        for k in 0..3 {
-            let r = root[3 * tri + k] as usize;
-            if fan_of_root[r] == NONE {
-                fan_of_root[r] = acc.len() as u32;
-                acc.push(Acc::default());
-                fan_group.push(tris[tri].group);
-            }
-            let w = corner_angle(&p, k);
-            let a = &mut acc[fan_of_root[r] as usize];
-            a.w += w;
-            add_to(&mut a.dpds, m[0], w);
-            add_to(&mut a.dpdt, m[1], w);
-            add_to(&mut a.n, n, w);
-            a.ba += w * ba;
-        }
-    }
-    // The heaviest fan at each pooling key, for corners of degenerate
-    // triangles whose own vertex has no fan.
-    const FALLBACK_FAN: u32 = u32::MAX - 1;
-    let mut key_best = vec![FALLBACK_FAN; nkey];
-    for (tri, ix) in corners.iter().enumerate() {
-        if tris[tri].group != u8::MAX {
-            for k in 0..3 {
-                let f = fan_of_root[root[3 * tri + k] as usize];
-                let b = &mut key_best[key[ix[k]] as usize];
-                if *b == FALLBACK_FAN || heavier(&acc, f, *b) {
-                    *b = f;
-                }
-            }
-        }
-    }
-    // The corners of each input vertex (bucketed by vertex, in triangle
-    // order), so that each vertex's fans become its output vertices
-    // without a global sort.
-    let mut start = vec![0u32; nv + 1];
-    for ix in &corners {
-        for &v in ix {
-            start[v + 1] += 1;
-        }
-    }
-    for v in 0..nv {
-        start[v + 1] += start[v];
-    }
-    let mut fill = start.clone();
-    let mut by_vertex = vec![0u32; 3 * t];
-    for (tri, ix) in corners.iter().enumerate() {
-        for (k, &v) in ix.iter().enumerate() {
-            by_vertex[fill[v] as usize] = (3 * tri + k) as u32;
-            fill[v] += 1;
-        }
-    }
-    drop(fill);
-    // Output vertices: per input vertex, its (group, fan) pairs, the Δ > 0
-    // side first, then fans in triangle order, then the fallback.
-    let mut out = VertexFrames::<S>::default();
-    let mut out_fan: Vec<u32> = Vec::with_capacity(nv);
-    let mut borrowed: Vec<bool> = Vec::with_capacity(nv);
-    let mut split: Vec<bool> = Vec::with_capacity(nv);
-    let mut flat_indices = vec![0u32; 3 * t];
-    let mut here: Vec<(u8, u32, bool)> = Vec::new();
-    for v in 0..nv {
-        let cs = &by_vertex[start[v] as usize..start[v + 1] as usize];
-        if cs.is_empty() {
-            continue;
-        }
-        // This vertex's own heaviest fan (for its degenerate corners).
-        let mut own = FALLBACK_FAN;
-        for &c in cs {
-            let tri = c as usize / 3;
-            if tris[tri].group != u8::MAX {
-                let f = fan_of_root[root[c as usize] as usize];
-                if own == FALLBACK_FAN || heavier(&acc, f, own) {
-                    own = f;
-                }
-            }
-        }
-        let fan_of = |c: u32| {
-            let tri = c as usize / 3;
-            if tris[tri].group != u8::MAX {
-                (fan_of_root[root[c as usize] as usize], false)
-            } else if own != FALLBACK_FAN {
-                (own, true)
-            } else {
-                (key_best[key[v] as usize], true)
-            }
-        };
-        here.clear();
-        for &c in cs {
-            let (f, b) = fan_of(c);
-            let g = if f == FALLBACK_FAN { 2 } else { fan_group[f as usize] };
-            match here.iter_mut().find(|e| e.1 == f) {
-                Some(e) => e.2 |= b,
-                None => here.push((g, f, b)),
-            }
-        }
-        here.sort_unstable_by_key(|e| (e.0, e.1));
-        let first = out.remap.len() as u32;
-        for &(_, f, b) in &here {
-            out.remap.push(v as u32);
-            out_fan.push(f);
-            borrowed.push(b);
-            split.push(here.len() > 1);
-        }
-        for &c in cs {
-            let f = fan_of(c).0;
-            let slot = here.iter().position(|e| e.1 == f).unwrap_or(0) as u32;
-            flat_indices[c as usize] = first + slot;
-        }
-    }
-    drop(by_vertex);
-    out.indices = flat_indices.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
-
-    let n_out = out.remap.len();
-    out.dpds.reserve(n_out);
-    for i in 0..n_out {
-        let v = out.remap[i];
-        let f = out_fan[i];
-        let mut st = VertexStatus(if split[i] { VertexStatus::SPLIT.0 } else { 0 });
-        let (dpds, dpdt, n, ba, sign) = if f != FALLBACK_FAN {
-            let a = &acc[f as usize];
-            if borrowed[i] {
-                st.0 |= VertexStatus::BORROWED.0;
-            }
-            let inv = 1.0 / a.w;
-            let n = unit(a.n)
-                .or_else(|| unit(cross(a.dpds, a.dpdt)))
-                .unwrap_or([0.0, 0.0, 1.0]);
-            (
-                scale(a.dpds, inv),
-                scale(a.dpdt, inv),
-                n,
-                a.ba * inv,
-                if fan_group[f as usize] == 0 { 1 } else { -1 },
-            )
-        } else {
-            st.0 |= VertexStatus::FALLBACK.0;
-            let f = &fb[key[v as usize] as usize];
-            let r = f.rows.map(|row| scale(row, 1.0 / f.count));
-            match unit(r[2]) {
-                Some(n) => (r[0], r[1], n, 1.0, 1),
-                None => ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], 1.0, 1),
-            }
-        };
-        out.dpds.push(dpds.map(S::from_f64));
-        out.dpdt.push(dpdt.map(S::from_f64));
-        out.normal.push(n.map(S::from_f64));
-        out.normal_scale.push(S::from_f64(ba));
-        out.sign.push(sign);
-        out.status.push(st);
-    }
-    Ok(out)
+    check_len("per-triangle frames", t, frames.len())?;
+    check_len("per-triangle status", t, status.len())?;
+    let cls = classes(mesh, pooling)?;
+    Ok(vertex_reduce::run(mesh, &cls, Source::Frames(frames, status), None)?.0)
 }
 
-/// Per-vertex frames of a mesh: [`batch::frames`] in [`Mode::Direction`]
+fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), BatchError> {
+    if expected != got {
+        Err(BatchError::OutputLength { what, expected, got })
+    } else {
+        Ok(())
+    }
+}
+
+/// The pooling classes of the mesh's vertices ([`Pooling`]), after checking
+/// the lengths of the ids and normals.
+fn classes<S: Real>(mesh: &MeshView<S>, pooling: &Pooling<S>) -> Result<adjacency::Classes, BatchError> {
+    let nv = mesh.positions.len();
+    if let Some(ids) = pooling.position_ids {
+        check_len("position ids", nv, ids.len())?;
+    }
+    if let Some(ns) = pooling.normals {
+        check_len("normals", nv, ns.len())?;
+    }
+    Ok(adjacency::classes(nv, pooling.position_ids, |v| {
+        let uv = mesh.uvs[v];
+        let n = pooling.normals.map_or([0u64; 3], |ns| ns[v].map(key_bits));
+        [key_bits(uv[0]), key_bits(uv[1]), n[0], n[1], n[2]]
+    }))
+}
+
+/// Per-vertex frames of a mesh: [`crate::batch::frames`] in [`Mode::Direction`]
 /// with `opts`, then [`from_triangle_frames`]. Returns the frames and the
 /// per-triangle summary.
 ///
-/// Errors as [`batch::frames`], and [`BatchError::BadParameter`] when
+/// Errors as [`crate::batch::frames`], and [`BatchError::BadParameter`] when
 /// `opts.frame.mode` is [`Mode::Vector`] (the rows of `B` are gradients,
 /// not tangents, and are not averaged here).
 pub fn vertex_frames<S: Real>(
@@ -632,11 +373,9 @@ pub fn vertex_frames_with<S: Real>(
             "per-vertex frames average the rows of M (mode direction); mode vector is per triangle only".into(),
         ));
     }
-    let t = mesh.triangle_count()?;
-    let mut m = vec![[[S::from_f64(0.0); 3]; 3]; t];
-    let mut st = vec![Status::OK; t];
-    let summary = batch::frames(mesh, opts, &mut m, &mut st)?;
-    Ok((from_triangle_frames_with(mesh, pooling, &m, &st)?, summary))
+    mesh.triangle_count()?;
+    let cls = classes(mesh, pooling)?;
+    vertex_reduce::run(mesh, &cls, Source::Compute(opts), opts.threads)
 }
 
 /// Unit texture-space light directions per output vertex:
@@ -695,3 +434,5 @@ pub fn vertex_lights<S: Real>(
     }
     Ok(())
 }
+
+pub use crate::vertex_reduce::atan2_f32;
