@@ -13,6 +13,8 @@
 //!   (indices 12 B/triangle + positions 12 B and uvs 8 B per vertex) and
 //!   writes as many as it writes (36 B frame or 12·N B lights, + 1 B status
 //!   per triangle), on 1 thread and on all threads;
+//! * per-vertex frames (`vertex::vertex_frames`, re-indexed output) against
+//!   per-triangle frames on the same threads, alternately (`bench_vertex.rs`);
 //! * with `--peers DIR` (the repository's `bench/`, prepared by
 //!   `bench/run.sh`): NumPy (closed form and the general 4×4 inversion),
 //!   MikkTSpace (bevy_mikktspace), meshoptimizer's tangent generator and
@@ -449,6 +451,8 @@ fn bench_mesh(m: &BenchMesh, args: &BenchArgs, all: usize, runs: usize, report: 
         )?;
     }
     let tx1 = rows.iter().find(|r| r.threads == 1).map(|r| r.ns).unwrap_or(f64::NAN);
+    let vertex_rows = crate::bench_vertex::measure(&mesh, all, runs, |n, a, b| time_pair(n, a, b));
+    let mut peer_times = None;
     if let Some(dir) = &args.peers {
         let file = std::env::temp_dir().join(format!("texspace-bench-{}-{}.bin", std::process::id(), t));
         // A scratch file for the peers: removed on SIGINT/SIGTERM too.
@@ -466,7 +470,9 @@ fn bench_mesh(m: &BenchMesh, args: &BenchArgs, all: usize, runs: usize, report: 
         for n in notes {
             writeln!(report, "\n_{n}_")?;
         }
+        peer_times = Some(p);
     }
+    crate::bench_vertex::report(&vertex_rows, peer_times.as_deref(), fmt_ns, report)?;
     Ok(())
 }
 

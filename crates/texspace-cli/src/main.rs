@@ -3,6 +3,7 @@
 #[macro_use]
 mod output;
 mod bench;
+mod bench_vertex;
 mod counts;
 mod demo;
 mod frames;

@@ -7,7 +7,6 @@
 
 use crate::par;
 use crate::scalar::Real;
-use core::sync::atomic::{AtomicU32, Ordering::Relaxed};
 
 /// Bits of a coordinate for bit-equality (`−0` and `+0` alike).
 pub(crate) fn key_bits<S: Real>(x: S) -> u64 {
@@ -128,53 +127,55 @@ pub(crate) fn classes(nv: usize, ids: Option<&[u32]>, bits: impl Fn(usize) -> [u
     Classes { key, members: Some((start, list)) }
 }
 
-/// The corners of every vertex: `start[v]..start[v + 1]` indexes `slots`,
-/// which holds slot numbers `3·t + k` in ascending order per vertex.
+/// The corners of every vertex, as one table per part of the triangles
+/// (contiguous ranges, in order): part `p` lists vertex `v`'s corners in
+/// `slots[p][start[p][v]..start[p][v + 1]]`, slot numbers `3·t + k`
+/// ascending. Read part after part, a vertex's corners come in slot order
+/// whatever the number of parts, so nothing built on the table depends on
+/// it. Each part's table is built by one thread, in its own memory.
 pub(crate) struct Corners {
-    pub start: Vec<u32>,
-    pub slots: Vec<AtomicU32>,
+    start: Vec<Vec<u32>>,
+    slots: Vec<Vec<u32>>,
 }
 
 impl Corners {
-    /// The positions in [`Corners::slots`] of vertex `v`'s corners.
+    /// Vertex `v`'s corners (slot numbers, ascending).
     #[inline]
-    pub fn range(&self, v: u32) -> core::ops::Range<usize> {
-        self.start[v as usize] as usize..self.start[v as usize + 1] as usize
-    }
-    #[inline]
-    pub fn slot(&self, i: usize) -> u32 {
-        self.slots[i].load(Relaxed)
+    pub fn of(&self, v: u32) -> impl Iterator<Item = u32> + '_ {
+        let v = v as usize;
+        self.start.iter().zip(&self.slots).flat_map(move |(st, sl)| sl[st[v] as usize..st[v + 1] as usize].iter().copied())
     }
 }
 
-/// The corner table from per-part vertex counts. `parts[p]` counted the
-/// corners of triangles `bounds[p]..bounds[p + 1]` per vertex (they become
-/// that part's write cursors); `vertex(t)` gives a triangle's vertices.
-/// Each part then writes its own corners in slot order, after those of the
-/// parts before it, so the table does not depend on how many parts there
-/// were.
-pub(crate) fn corners(nv: usize, bounds: &[usize], mut parts: Vec<Vec<u32>>, vertex: impl Fn(usize) -> [usize; 3] + Sync + Send) -> Corners {
-    let mut start = vec![0u32; nv + 1];
-    let mut at = 0u32;
-    for v in 0..nv {
-        start[v] = at;
-        for p in parts.iter_mut() {
-            let c = p[v];
-            p[v] = at;
-            at += c;
+/// The corner tables from per-part vertex counts: `counts[p]` counted the
+/// corners of triangles `bounds[p]..bounds[p + 1]` per vertex; `vertex(t)`
+/// gives a triangle's vertices.
+pub(crate) fn corners(bounds: &[usize], counts: Vec<Vec<u32>>, vertex: impl Fn(usize) -> [usize; 3] + Sync + Send) -> Corners {
+    let parts = counts.len();
+    let mut start: Vec<Vec<u32>> = Vec::with_capacity(parts);
+    let mut slots: Vec<Vec<u32>> = Vec::with_capacity(parts);
+    let built = par::map_owned(counts, |p, mut count| {
+        // Exclusive prefix sums, in place; `count` becomes the cursors.
+        let mut at = 0u32;
+        let mut st = Vec::with_capacity(count.len() + 1);
+        for c in count.iter_mut() {
+            st.push(at);
+            at += *c;
+            *c = st[st.len() - 1];
         }
-    }
-    start[nv] = at;
-    let slots: Vec<AtomicU32> = (0..at).map(|_| AtomicU32::new(0)).collect();
-    let items: Vec<(usize, Vec<u32>)> = parts.into_iter().enumerate().collect();
-    par::each(items, |_, (p, mut cursor)| {
+        st.push(at);
+        let mut sl = vec![0u32; at as usize];
         for t in bounds[p]..bounds[p + 1] {
             for (k, v) in vertex(t).into_iter().enumerate() {
-                let c = &mut cursor[v];
-                slots[*c as usize].store((3 * t + k) as u32, Relaxed);
-                *c += 1;
+                sl[count[v] as usize] = (3 * t + k) as u32;
+                count[v] += 1;
             }
         }
+        (st, sl)
     });
+    for (st, sl) in built {
+        start.push(st);
+        slots.push(sl);
+    }
     Corners { start, slots }
 }

@@ -35,7 +35,7 @@ const MAX_EDGE_PARTNERS: usize = 16;
 /// edge through the key can then carry more than `1 + MAX_EDGE_PARTNERS`
 /// entries, so the partner limit never applies and the result is that of
 /// the edge lists.
-const PAIRWISE: usize = (1 + MAX_EDGE_PARTNERS) / 2;
+const PAIRWISE: usize = MAX_EDGE_PARTNERS / 2;
 
 /// One corner at a key, as the fan builder sees it.
 #[derive(Clone, Copy, Debug)]
@@ -55,6 +55,14 @@ impl Corner {
     /// triangle with a repeated key joins through its first such corner).
     fn first(&self, key: u32) -> bool {
         self.keys.iter().position(|&k| k == key) == Some(self.pos as usize)
+    }
+    /// The keys of the other two corners, those equal to `key` replaced by
+    /// values no other corner's can equal (`tag` is the corner's index).
+    fn others(&self, key: u32, tag: usize) -> [u32; 2] {
+        let p = self.pos as usize;
+        let o = [self.keys[(p + 1) % 3], self.keys[(p + 2) % 3]];
+        let t = u32::MAX - 2 * tag as u32;
+        [if o[0] == key { t } else { o[0] }, if o[1] == key { t - 1 } else { o[1] }]
     }
 }
 
@@ -110,18 +118,25 @@ pub(crate) fn fans(corners: &[Corner], key: u32, joinable: impl Fn(usize, usize)
     parent.clear();
     parent.extend(0..m as u32);
     if m <= PAIRWISE {
+        // Two corners' triangles share an edge through the key when they
+        // share another corner's key.
+        let mut o = [[0u32; 2]; PAIRWISE];
+        let mut joins = 0u32;
+        for (i, c) in corners.iter().enumerate() {
+            o[i] = c.others(key, i);
+            if c.usable && c.first(key) {
+                joins |= 1 << i;
+            }
+        }
         for i in 0..m {
-            let a = &corners[i];
-            if !a.usable || !a.first(key) {
+            if joins >> i & 1 == 0 {
                 continue;
             }
+            let a = o[i];
             for j in i + 1..m {
-                let b = &corners[j];
-                if !b.usable || b.tri == a.tri || !b.first(key) {
-                    continue;
-                }
-                let shared = edges_through(a.keys, key).any(|x| edges_through(b.keys, key).any(|y| x == y));
-                if shared && joinable(i, j) {
+                let b = o[j];
+                let shared = a[0] == b[0] || a[0] == b[1] || a[1] == b[0] || a[1] == b[1];
+                if shared && joins >> j & 1 == 1 && joinable(i, j) {
                     union(parent, i as u32, j as u32);
                 }
             }

@@ -50,6 +50,19 @@ pub(crate) fn map<T: Send>(n: usize, f: impl Fn(usize) -> T + Sync + Send) -> Ve
     }
 }
 
+/// `[f(0, items[0]), f(1, items[1]), …]`, computed in parallel.
+pub(crate) fn map_owned<T: Send, R: Send>(items: Vec<T>, f: impl Fn(usize, T) -> R + Sync + Send) -> Vec<R> {
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        items.into_par_iter().enumerate().map(|(i, x)| f(i, x)).collect()
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        items.into_iter().enumerate().map(|(i, x)| f(i, x)).collect()
+    }
+}
+
 /// `f(i, item)` for every item, in parallel.
 pub(crate) fn each<T: Send>(items: Vec<T>, f: impl Fn(usize, T) + Sync + Send) {
     #[cfg(feature = "parallel")]

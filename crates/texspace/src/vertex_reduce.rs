@@ -8,7 +8,8 @@
 //!    pooling keys, the sign group); the per-triangle frames of the whole
 //!    mesh are never stored. Each part also counts its corners per vertex.
 //! 2. **Adjacency**: the corners of every vertex in slot order, by a
-//!    counting sort over the parts' counts ([`adjacency::corners`]).
+//!    counting sort per part ([`adjacency::corners`], one table per part,
+//!    read part after part).
 //! 3. **Fans** (parallel over ranges of keys): each pooling key's corners
 //!    are split into fans ([`fan::fans`]) and each fan is accumulated in a
 //!    fixed order (its corners in slot order), so no sum depends on which
@@ -22,7 +23,7 @@
 //! Sums are formed in the input precision `S` (`f32` input: `f32`
 //! accumulation, as MikkTSpace and meshoptimizer do; `f64`: `f64`). The
 //! corner angle is `atan2(|e1 × e2|, e1 · e2)`; for `f32` it is a minimax
-//! polynomial in `f32` ([`atan2_f32`], relative error below 3·2⁻²⁴ on top of
+//! polynomial in `f32` ([`atan2_f32`], relative error below 4·2⁻²⁴ on top of
 //! the rounding of its arguments), for `f64` the library `atan2`. For a fan
 //! of `m` corners, every averaged component (`∂p/∂s`, `∂p/∂t`, `b/a`) of the
 //! `f32` result differs from the same sums formed in `f64` from the same
@@ -31,7 +32,8 @@
 //! of the weighted sum, one of the weight sum and the division, and the
 //! angles' error times the spread of the values); the unit normal by the
 //! same bound divided by `|Σ wᵢ n̂ᵢ| / Σ wᵢ`. `tests/vertex_driver.rs`
-//! checks this against the `f64` path on a sphere and on real meshes.
+//! checks this against the `f64` path on jittered spheres, with and
+//! without mirrored and degenerate triangles.
 
 use crate::adjacency::{self, Classes, Corners};
 use crate::batch::{self, corner_indices, BatchError, BatchOptions, MeshView, Stores, Summary, CHUNK};
@@ -121,8 +123,9 @@ fn unit<S: Real>(v: [S; 3]) -> Option<[S; 3]> {
 
 /// `atan2(y, x)` for `y ≥ 0` in `f32`: `a·P(a²)` on `a = min/max ∈ [0, 1]`
 /// (a least-squares fit of `atan(a)/a` in relative error, 1.6e-8 in exact
-/// arithmetic, below 3·2⁻²⁴ evaluated in `f32`), then the octant. Zero for
+/// arithmetic; below 4·2⁻²⁴ evaluated in `f32`, octant included). Zero for
 /// a zero or non-finite argument.
+#[inline(always)]
 pub fn atan2_f32(y: f32, x: f32) -> f32 {
     const P: [f32; 9] = [
         0.999_999_98,
@@ -130,36 +133,37 @@ pub fn atan2_f32(y: f32, x: f32) -> f32 {
         0.199_924_84,
         -0.142_025_7,
         0.106_367_54,
-        -0.074_954_454,
+        -0.074_954_45,
         0.042_587_608,
         -0.016_005_03,
         0.002_834_064_3,
     ];
+    // Branch-free (selects), so that a loop over corners runs on vector lanes.
     let ax = x.abs();
-    let (lo, hi) = if y > ax { (ax, y) } else { (y, ax) };
-    if !(hi > 0.0 && hi.is_finite() && lo.is_finite()) {
-        return 0.0;
-    }
+    let swap = y > ax;
+    let lo = if swap { ax } else { y };
+    let hi = if swap { y } else { ax };
     let a = lo / hi;
     let t = a * a;
     let mut p = P[8];
     for &c in P[..8].iter().rev() {
         p = p * t + c;
     }
-    let mut r = a * p;
-    if y > ax {
-        r = core::f32::consts::FRAC_PI_2 - r;
+    let r = a * p;
+    let r = if swap { core::f32::consts::FRAC_PI_2 - r } else { r };
+    let r = if x < 0.0 { core::f32::consts::PI - r } else { r };
+    #[allow(clippy::eq_op)]
+    let finite = hi > 0.0 && hi < f32::INFINITY && lo == lo;
+    if finite {
+        r
+    } else {
+        0.0
     }
-    if x < 0.0 {
-        r = core::f32::consts::PI - r;
-    }
-    r
 }
 
-/// The corner angle of a triangle at corner `k`, in positional space.
-fn corner_angle<S: Real>(p: &[[S; 3]; 3], k: usize) -> S {
-    let e1 = sub(p[(k + 1) % 3], p[k]);
-    let e2 = sub(p[(k + 2) % 3], p[k]);
+/// The angle between `e1` and `e2`: `atan2(|e1 × e2|, e1 · e2)`.
+#[inline(always)]
+fn angle<S: Real>(e1: [S; 3], e2: [S; 3]) -> S {
     let c = cross(e1, e2);
     let (y, x) = (dot(c, c).sqrt(), dot(e1, e2));
     if S::EPSILON > 1e-10 {
@@ -167,6 +171,17 @@ fn corner_angle<S: Real>(p: &[[S; 3]; 3], k: usize) -> S {
     } else {
         let a = y.to_f64().atan2(x.to_f64());
         S::from_f64(if a.is_finite() { a } else { 0.0 })
+    }
+}
+
+/// The corner angles (in positional space) of triangles `0..n` from their
+/// corner positions, `p[corner][axis][triangle]`: one plane per coordinate,
+/// so that the loop runs on vector lanes.
+fn corner_angles<S: Real>(p: &[[Vec<S>; 3]; 3], out: &mut [[S; 3]]) {
+    for (i, o) in out.iter_mut().enumerate() {
+        let q = |k: usize| [p[k][0][i], p[k][1][i], p[k][2][i]];
+        let (a, b, c) = (q(0), q(1), q(2));
+        *o = [angle(sub(b, a), sub(c, a)), angle(sub(c, b), sub(a, b)), angle(sub(a, c), sub(b, c))];
     }
 }
 
@@ -180,25 +195,29 @@ fn reduce<S: Real>(mesh: &MeshView<S>, ix: [usize; 3], key: &[u32], m: &[[S; 3];
     let d0 = [c[1][0] - c[0][0], c[1][1] - c[0][1]];
     let d1 = [c[2][0] - c[1][0], c[2][1] - c[1][1]];
     let group = ((d0[0] * d1[1] - d1[0] * d0[1]) < zero()) as u8;
-    let p = ix.map(|v| mesh.positions[v]);
     let tri = Tri {
         dpds: m[0],
         dpdt: m[1],
         n: unit(m[2]).unwrap_or([zero(); 3]),
         ba: dot(m[2], m[2]).sqrt(),
-        angle: [0, 1, 2].map(|k| corner_angle(&p, k)),
+        angle: [zero(); 3],
         keys,
     };
     (tri, group)
 }
 
+/// A part's summary and corner count per vertex.
+type PartResult = Result<(Summary, Vec<u32>), BatchError>;
+
 /// Stage 1 for triangles `first..first + tris.len()`: records, groups and
 /// the part's corner count per vertex.
-fn part<S: Real>(mesh: &MeshView<S>, src: &Source<S>, key: &[u32], first: usize, tris: &mut [Tri<S>], groups: &mut [u8]) -> Result<(Summary, Vec<u32>), BatchError> {
+fn part<S: Real>(mesh: &MeshView<S>, src: &Source<S>, key: &[u32], first: usize, tris: &mut [Tri<S>], groups: &mut [u8]) -> PartResult {
     let nv = mesh.positions.len();
     let mut count = vec![0u32; nv];
     let mut sum = Summary::default();
     let (mut mb, mut sb) = (Vec::new(), Vec::new());
+    let mut pos: [[Vec<S>; 3]; 3] = Default::default();
+    let mut angles = Vec::new();
     for (c, (tc, gc)) in tris.chunks_mut(CHUNK).zip(groups.chunks_mut(CHUNK)).enumerate() {
         let t0 = first + c * CHUNK;
         let (ms, ss): (&[[[S; 3]; 3]], &[Status]) = match src {
@@ -211,12 +230,24 @@ fn part<S: Real>(mesh: &MeshView<S>, src: &Source<S>, key: &[u32], first: usize,
                 (&mb, &sb)
             }
         };
-        for i in 0..tc.len() {
+        let n = tc.len();
+        for plane in pos.iter_mut().flatten() {
+            plane.resize(n, zero());
+        }
+        angles.resize(n, [zero(); 3]);
+        for i in 0..n {
             let ix = corner_indices(mesh, t0 + i, nv)?;
-            for v in ix {
+            for (k, &v) in ix.iter().enumerate() {
                 count[v] += 1;
+                for a in 0..3 {
+                    pos[k][a][i] = mesh.positions[v][a];
+                }
             }
             (tc[i], gc[i]) = reduce(mesh, ix, key, &ms[i], ss[i]);
+        }
+        corner_angles(&pos, &mut angles);
+        for (t, a) in tc.iter_mut().zip(&angles) {
+            t.angle = *a;
         }
     }
     Ok((sum, count))
@@ -254,7 +285,7 @@ fn run_here<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>) -> Resu
     let bounds: Vec<usize> = (0..=parts).map(|p| (p * per).min(t)).collect();
     let mut tris = vec![Tri::<S>::default(); t];
     let mut groups = vec![0u8; t];
-    let mut results: Vec<Option<Result<(Summary, Vec<u32>), BatchError>>> = (0..parts).map(|_| None).collect();
+    let mut results: Vec<Option<PartResult>> = (0..parts).map(|_| None).collect();
     {
         let mut items = Vec::with_capacity(parts);
         let (mut tr, mut gr, mut rr) = (&mut tris[..], &mut groups[..], &mut results[..]);
@@ -280,9 +311,10 @@ fn run_here<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>) -> Resu
         Some(ix) => ix[t].map(|i| i as usize),
         None => [3 * t, 3 * t + 1, 3 * t + 2],
     };
-    let adj = adjacency::corners(nv, &bounds, counts, vertex);
+    let adj = adjacency::corners(&bounds, counts, vertex);
     // Stage 3.
-    let lab = atomics(3 * t);
+    // Each corner's output vertex within its input vertex, later the output index.
+    let lab: Vec<[AtomicU32; 3]> = par::map(t, |_| Default::default());
     let count = atomics(nv);
     let src_at = atomics(nv);
     let items = nv.div_ceil(KEYS_PER_ITEM);
@@ -312,7 +344,7 @@ fn run_here<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>) -> Resu
         sign: vec![0; n_out],
         status: vec![VertexStatus::OK; n_out],
         remap: vec![0; n_out],
-        indices: vec![[0; 3]; t],
+        indices: Vec::new(),
     };
     {
         let mut pieces = Vec::with_capacity(items);
@@ -343,13 +375,17 @@ fn run_here<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>) -> Resu
             }
         });
     }
-    par::chunks_mut(&mut out.indices, CHUNK, |t0, chunk| {
+    let mut lab = lab;
+    par::chunks_mut(&mut lab, CHUNK, |t0, chunk| {
         for (i, o) in chunk.iter_mut().enumerate() {
-            let tr = t0 + i;
-            let vs = vertex(tr);
-            *o = [0, 1, 2].map(|k| base[vs[k]] + lab[3 * tr + k].load(Relaxed));
+            let vs = vertex(t0 + i);
+            for k in 0..3 {
+                *o[k].get_mut() += base[vs[k]];
+            }
         }
     });
+    // The same memory, as plain integers (an in-place collect).
+    out.indices = lab.into_iter().map(|o| o.map(AtomicU32::into_inner)).collect();
     Ok((out, summary))
 }
 
@@ -409,14 +445,14 @@ impl<S: Real> Gather<S> {
     /// The fans of key `k`, and the output vertices of every input vertex
     /// pooled under it.
     #[allow(clippy::too_many_arguments)]
-    fn key(&mut self, k: u32, cls: &Classes, adj: &Corners, tris: &[Tri<S>], groups: &[u8], out: &mut KeysOut<S>, lab: &[AtomicU32], count: &[AtomicU32], src_at: &[AtomicU32]) {
+    fn key(&mut self, k: u32, cls: &Classes, adj: &Corners, tris: &[Tri<S>], groups: &[u8], out: &mut KeysOut<S>, lab: &[[AtomicU32; 3]], count: &[AtomicU32], src_at: &[AtomicU32]) {
         let members = cls.of(k);
         self.corners.clear();
         self.slot.clear();
         self.vert.clear();
         self.gathered.clear();
         for &v in members {
-            self.gathered.extend(adj.range(v).map(|i| (adj.slot(i), v)));
+            self.gathered.extend(adj.of(v).map(|s| (s, v)));
         }
         if members.len() > 1 {
             self.gathered.sort_unstable();
@@ -556,7 +592,8 @@ impl<S: Real> Gather<S> {
                     fallback
                 };
                 let at = self.here.iter().position(|e| e.1 == f).unwrap_or(0);
-                lab[self.slot[c] as usize].store(at as u32, Relaxed);
+                let s = self.slot[c] as usize;
+                lab[s / 3][s % 3].store(at as u32, Relaxed);
             }
             i = j;
         }

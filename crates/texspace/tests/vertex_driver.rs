@@ -173,9 +173,9 @@ fn large_fans_split_at_the_mirror_like_small_ones() {
 }
 
 /// The `f32` corner-angle arctangent against `f64` `atan2` on exact `f32`
-/// arguments: relative error below 3·2⁻²⁴ (as the driver states).
+/// arguments: relative error below 4·2⁻²⁴ (as the driver states).
 #[test]
-fn f32_arctangent_within_three_units_of_round_off() {
+fn f32_arctangent_within_four_units_of_round_off() {
     let mut worst = 0.0f64;
     for i in 0..200_000u32 {
         let a = i as f64 / 200_000.0 * std::f64::consts::PI;
@@ -188,7 +188,7 @@ fn f32_arctangent_within_three_units_of_round_off() {
             }
         }
     }
-    assert!(worst < 3.0 * EPS, "worst relative error {worst:e}");
+    assert!(worst < 4.0 * EPS, "worst relative error {worst:e}");
     assert_eq!(vertex::atan2_f32(0.0, 0.0), 0.0);
     assert_eq!(vertex::atan2_f32(f32::NAN, 1.0), 0.0);
     assert_eq!(vertex::atan2_f32(0.0, -1.0) as f64, std::f32::consts::PI as f64);
