@@ -144,3 +144,88 @@ fn w_follows_the_mirror_group_on_every_real_mesh() {
     }
     assert!(checked > 0, "no mesh was checked");
 }
+
+/// Issue 12: on every real mesh (welded as the CLI welds it, with the file's
+/// normals), the per-vertex driver gives the same bits on 1 and 3 threads,
+/// and its `f32` sums are within the stated bound of the `f64` sums of the
+/// same `f32` frames: `(2m + 11)·2⁻²⁴·max|x|` per averaged component, over
+/// the corners pooled with the vertex (a superset of its fan: the bound
+/// only grows), with the topology (remap, indices, signs, status) equal.
+#[test]
+fn f32_sums_within_bound_and_thread_counts_agree_on_every_real_mesh() {
+    let Some(dir) = shared_meshes() else { return };
+    let mut files = Vec::new();
+    mesh_files(&dir, &mut files);
+    let eps = f32::EPSILON as f64 / 2.0;
+    let mut checked = 0;
+    for path in &files {
+        let name = path.strip_prefix(&dir).unwrap().display().to_string();
+        let Ok(mesh) = read_mesh(path, &ReadOptions::default()) else { continue };
+        if mesh.triangle_count() == 0 || mesh.uvs.len() != mesh.positions.len() {
+            continue;
+        }
+        let view = MeshView { positions: &mesh.positions, uvs: &mesh.uvs, indices: Some(&mesh.indices) };
+        let pooling = Pooling { position_ids: Some(&mesh.position_ids[..]), normals: mesh.normals.as_deref() };
+        let one = |threads| vertex::vertex_frames_with(&view, &pooling, &BatchOptions { threads: Some(threads), ..Default::default() }).unwrap().0;
+        let (a, b) = (one(1), one(3));
+        let bits = |v: &vertex::VertexFrames<f32>| -> Vec<u32> { (0..v.len()).flat_map(|k| v.matrix(k)).flatten().map(f32::to_bits).collect() };
+        assert!(a == b && bits(&a) == bits(&b), "{name}: 1 and 3 threads differ");
+        let t = mesh.triangle_count();
+        let mut m = vec![[[0f32; 3]; 3]; t];
+        let mut st = vec![Status::OK; t];
+        batch::frames(&view, &BatchOptions::default(), &mut m, &mut st).unwrap();
+        let v32 = vertex::from_triangle_frames_with(&view, &pooling, &m, &st).unwrap();
+        assert!(v32 == a, "{name}: two-step and fused differ");
+        let w = |x: &[[f32; 3]]| -> Vec<[f64; 3]> { x.iter().map(|r| r.map(f64::from)).collect() };
+        let (p64, n64) = (w(&mesh.positions), mesh.normals.as_deref().map(w));
+        let c64: Vec<[f64; 2]> = mesh.uvs.iter().map(|r| r.map(f64::from)).collect();
+        let m64: Vec<[[f64; 3]; 3]> = m.iter().map(|x| x.map(|r| r.map(f64::from))).collect();
+        let view64 = MeshView { positions: &p64, uvs: &c64, indices: Some(&mesh.indices) };
+        let pool64 = Pooling { position_ids: Some(&mesh.position_ids[..]), normals: n64.as_deref() };
+        let v64 = vertex::from_triangle_frames_with(&view64, &pool64, &m64, &st).unwrap();
+        assert_eq!((&v32.remap, &v32.indices, &v32.sign, &v32.status), (&v64.remap, &v64.indices, &v64.sign, &v64.status), "{name}: topology");
+        // Corners pooled with each output vertex: same welded key and sign.
+        let key = |k: usize| {
+            let r = v32.remap[k] as usize;
+            let n = mesh.normals.as_ref().map_or([0; 3], |ns| ns[r].map(f32::to_bits));
+            (mesh.position_ids[r], mesh.uvs[r].map(f32::to_bits), n, v32.sign[k])
+        };
+        let mut pooled: std::collections::HashMap<_, (usize, [f64; 7])> = std::collections::HashMap::new();
+        for (tri, ix) in v32.indices.iter().enumerate() {
+            if st[tri].is_ok() {
+                for &k in ix {
+                    let e = pooled.entry(key(k as usize)).or_insert((0, [0.0; 7]));
+                    e.0 += 1;
+                    let r = m64[tri];
+                    let ba = (r[2][0] * r[2][0] + r[2][1] * r[2][1] + r[2][2] * r[2][2]).sqrt();
+                    for (i, x) in r[0].iter().chain(&r[1]).chain([ba].iter()).enumerate() {
+                        e.1[i] = e.1[i].max(x.abs());
+                    }
+                }
+            }
+        }
+        let mut worst = 0.0f64;
+        for k in 0..v32.len() {
+            let st = v32.status[k];
+            if st.contains(vertex::VertexStatus::BORROWED) || st.contains(vertex::VertexStatus::FALLBACK) {
+                continue;
+            }
+            let Some(&(count, max)) = pooled.get(&key(k)) else { continue };
+            let (ba32, ba64) = ([v32.normal_scale[k]], [v64.normal_scale[k]]);
+            let got = v32.dpds[k].iter().chain(&v32.dpdt[k]).chain(&ba32).map(|&x| x as f64);
+            let want = v64.dpds[k].iter().chain(&v64.dpdt[k]).chain(&ba64);
+            for (i, (g, w)) in got.zip(want).enumerate() {
+                let bound = (2.0 * count as f64 + 11.0) * eps * max[i];
+                if (g - w).abs() > 0.0 {
+                    worst = worst.max((g - w).abs() / bound);
+                }
+            }
+        }
+        assert!(worst <= 1.0, "{name}: f32 error reaches {worst:.2}× the stated bound");
+        eprintln!("{name}: {t} triangles, threads agree, f32 error at most {worst:.3} of the bound");
+        checked += 1;
+    }
+    if checked == 0 {
+        eprintln!("SKIP: no readable textured mesh");
+    }
+}
