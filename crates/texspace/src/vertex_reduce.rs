@@ -321,10 +321,15 @@ fn run_here<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>) -> Resu
     let keys_out: Vec<KeysOut<S>> = par::map(items, |i| {
         let mut out = KeysOut::default();
         let mut g = Gather::default();
-        for k in i * KEYS_PER_ITEM..nv.min((i + 1) * KEYS_PER_ITEM) {
-            if cls.key[k] == k as u32 {
-                g.key(k as u32, cls, &adj, &tris, &groups, &mut out, &lab, &count, &src_at);
+        let end = nv.min((i + 1) * KEYS_PER_ITEM);
+        let mut k = i * KEYS_PER_ITEM;
+        while k < end {
+            let next = end.min(k + KEY_BATCH);
+            g.load(k..next, cls, &adj, &tris, &groups);
+            for span in 0..g.spans.len() {
+                g.key(span, cls, &mut out, &lab, &count, &src_at);
             }
+            k = next;
         }
         out
     });
@@ -426,10 +431,20 @@ struct Acc<S> {
     ba: S,
 }
 
+/// Keys whose corners are read together: the records of a few keys'
+/// corners are copied in one burst of independent loads (which the CPU
+/// overlaps), then each key works from the copies.
+const KEY_BATCH: usize = 16;
+
 /// Stage 3's buffers, reused from key to key.
 #[derive(Default)]
 struct Gather<S> {
+    /// (key, first, end) into `gathered`, `recs` and `grp`, per key loaded.
+    spans: Vec<(u32, usize, usize)>,
+    /// (slot, input vertex) of every corner of the keys loaded.
     gathered: Vec<(u32, u32)>,
+    recs: Vec<Tri<S>>,
+    grp: Vec<u8>,
     corners: Vec<Corner>,
     slot: Vec<u32>,
     vert: Vec<u32>,
@@ -442,24 +457,45 @@ struct Gather<S> {
 }
 
 impl<S: Real> Gather<S> {
-    /// The fans of key `k`, and the output vertices of every input vertex
-    /// pooled under it.
-    #[allow(clippy::too_many_arguments)]
-    fn key(&mut self, k: u32, cls: &Classes, adj: &Corners, tris: &[Tri<S>], groups: &[u8], out: &mut KeysOut<S>, lab: &[[AtomicU32; 3]], count: &[AtomicU32], src_at: &[AtomicU32]) {
+    /// The corners of keys `keys` (those that are keys), and copies of
+    /// their triangles' records.
+    fn load(&mut self, keys: core::ops::Range<usize>, cls: &Classes, adj: &Corners, tris: &[Tri<S>], groups: &[u8]) {
+        self.spans.clear();
+        self.gathered.clear();
+        for k in keys {
+            if cls.key[k] != k as u32 {
+                continue;
+            }
+            let first = self.gathered.len();
+            let members = cls.of(k as u32);
+            for &v in members {
+                self.gathered.extend(adj.of(v).map(|s| (s, v)));
+            }
+            if members.len() > 1 {
+                self.gathered[first..].sort_unstable();
+            }
+            self.spans.push((k as u32, first, self.gathered.len()));
+        }
+        self.recs.clear();
+        self.grp.clear();
+        for &(s, _) in &self.gathered {
+            let t = (s / 3) as usize;
+            self.recs.push(tris[t]);
+            self.grp.push(groups[t]);
+        }
+    }
+
+    /// The fans of the `span`-th key loaded, and the output vertices of
+    /// every input vertex pooled under it.
+    fn key(&mut self, span: usize, cls: &Classes, out: &mut KeysOut<S>, lab: &[[AtomicU32; 3]], count: &[AtomicU32], src_at: &[AtomicU32]) {
+        let (k, first, end) = self.spans[span];
         let members = cls.of(k);
+        let (recs, grp) = (&self.recs[first..end], &self.grp[first..end]);
         self.corners.clear();
         self.slot.clear();
         self.vert.clear();
-        self.gathered.clear();
-        for &v in members {
-            self.gathered.extend(adj.of(v).map(|s| (s, v)));
-        }
-        if members.len() > 1 {
-            self.gathered.sort_unstable();
-        }
-        for &(s, v) in &self.gathered {
-            let t = (s / 3) as usize;
-            self.corners.push(Corner { tri: t as u32, keys: tris[t].keys, pos: (s % 3) as u8, usable: groups[t] != DEGENERATE });
+        for (i, &(s, v)) in self.gathered[first..end].iter().enumerate() {
+            self.corners.push(Corner { tri: s / 3, keys: recs[i].keys, pos: (s % 3) as u8, usable: grp[i] != DEGENERATE });
             self.slot.push(s);
             self.vert.push(v);
         }
@@ -469,10 +505,9 @@ impl<S: Real> Gather<S> {
         }
         let cs = &self.corners;
         let joinable = |i: usize, j: usize| {
-            let (a, b) = (cs[i].tri as usize, cs[j].tri as usize);
-            let (na, nb) = (tris[a].n, tris[b].n);
+            let (na, nb) = (recs[i].n, recs[j].n);
             let cos = na[0].to_f64() * nb[0].to_f64() + na[1].to_f64() * nb[1].to_f64() + na[2].to_f64() * nb[2].to_f64();
-            groups[a] == groups[b] && !cos.is_nan() && cos >= HARD_EDGE_COSINE
+            grp[i] == grp[j] && !cos.is_nan() && cos >= HARD_EDGE_COSINE
         };
         fan::fans(cs, k, joinable, &mut self.parent, &mut self.scratch);
         // Accumulate each fan in slot order; the degenerate corners into the
@@ -483,7 +518,7 @@ impl<S: Real> Gather<S> {
         let mut fb = [[zero::<S>(); 3]; 3];
         for i in 0..m {
             let c = &self.corners[i];
-            let tr = &tris[c.tri as usize];
+            let tr = &recs[i];
             if !c.usable {
                 fb_count += 1;
                 let one = S::from_f64(1.0);
@@ -511,7 +546,7 @@ impl<S: Real> Gather<S> {
                 let n = unit(a.n).or_else(|| unit(cross(a.dpds, a.dpdt))).unwrap_or([zero(), zero(), S::from_f64(1.0)]);
                 let f = out.fans.len() as u32;
                 self.fan_at[i] = f;
-                out.fans.push(FanOut { dpds: scale(a.dpds, inv), dpdt: scale(a.dpdt, inv), n, ba: a.ba * inv, w: a.w, group: groups[self.corners[i].tri as usize] });
+                out.fans.push(FanOut { dpds: scale(a.dpds, inv), dpdt: scale(a.dpdt, inv), n, ba: a.ba * inv, w: a.w, group: grp[i] });
                 if best == NONE || heavier(&out.fans, f, best) {
                     best = f;
                 }
