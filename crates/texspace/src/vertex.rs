@@ -275,7 +275,8 @@ impl<S> Default for Pooling<'_, S> {
     }
 }
 
-/// Per-vertex frames from per-triangle frames already computed.
+/// Per-vertex frames from per-triangle frames already computed (on the
+/// global thread pool; the result does not depend on the thread count).
 ///
 /// * `mesh`: the triangles (indexed or soup).
 /// * `position_ids`: optional welded position id per vertex (see the
@@ -342,9 +343,12 @@ fn classes<S: Real>(mesh: &MeshView<S>, pooling: &Pooling<S>) -> Result<adjacenc
     }))
 }
 
-/// Per-vertex frames of a mesh: [`crate::batch::frames`] in [`Mode::Direction`]
-/// with `opts`, then [`from_triangle_frames`]. Returns the frames and the
-/// per-triangle summary.
+/// Per-vertex frames of a mesh: the same as [`crate::batch::frames`] in
+/// [`Mode::Direction`] with `opts` followed by [`from_triangle_frames`], but
+/// fused: the per-triangle frames are computed a chunk at a time and
+/// reduced at once, never stored for the whole mesh, on `opts.threads`
+/// threads (the result does not depend on the count). Returns the frames
+/// and the per-triangle summary.
 ///
 /// Errors as [`crate::batch::frames`], and [`BatchError::BadParameter`] when
 /// `opts.frame.mode` is [`Mode::Vector`] (the rows of `B` are gradients,
@@ -435,4 +439,6 @@ pub fn vertex_lights<S: Real>(
     Ok(())
 }
 
+/// The `f32` arctangent the per-vertex corner weights use (`y ≥ 0`): a
+/// polynomial within 4·2⁻²⁴ relative error of `atan2` on exact arguments.
 pub use crate::vertex_reduce::atan2_f32;
