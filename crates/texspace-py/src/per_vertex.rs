@@ -4,14 +4,14 @@
 //! Both re-index the mesh: a vertex is split where its corners get
 //! different results (a mirror boundary, separate fans, a hard edge).
 
-use crate::args::{batch_error, check_shape, chunked, first_non_finite, guard, index_message, non_finite_error, options, readonly, value_error};
+use crate::args::{batch_error, check_shape, first_non_finite, guard, index_message, non_finite_error, options, readonly, value_error};
 use crate::{is_f32, rows, Float, Input};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::collections::HashMap;
 use texspace::vertex::{self, Pooling};
-use texspace::{batch, BatchOptions, MeshView, Real, Status};
+use texspace::{BatchOptions, MeshView, Real};
 
 fn bits<S: Real>(x: S) -> u64 {
     let x = x.to_f64();
@@ -58,14 +58,13 @@ fn vertex_impl<'py, S: Float>(
     let (mesh, t) = input.view(py)?;
     let na = normals_of::<S>(normals, mesh.positions.len())?;
     let ns = na.as_ref().map(|a| rows::<S, 3>(a, "normals")).transpose()?;
-    let mut m = vec![[[S::from_f64(0.0); 3]; 3]; t];
-    let mut st = vec![Status::OK; t];
-    chunked(py, t, opts.threads, 1, |a, b| batch::frames_range(&mesh, &opts, a, &mut m[a..b], &mut st[a..b]).map(|_| ()))?.map_err(batch_error)?;
-    let vf = py
+    // The core's fused per-vertex driver: per-triangle frames are made and
+    // reduced chunk by chunk on `threads` threads, never stored whole.
+    let (vf, _) = py
         .allow_threads(|| {
             let ids = position_ids(mesh.positions);
             let pooling = Pooling { position_ids: Some(&ids), normals: ns };
-            vertex::from_triangle_frames_with(&mesh, &pooling, &m, &st)
+            vertex::vertex_frames_with(&mesh, &pooling, &opts)
         })
         .map_err(batch_error)?;
     let n = vf.len();
