@@ -340,7 +340,9 @@ pub unsafe fn triangles<'a>(
         v.extend((0..triangle_count).map(|t| core::ptr::read_unaligned(base.add(t))));
         Cow::Owned(v)
     };
-    if let Some((t, corner)) = first_out_of_range(&ix, vertex_count, parallel).filter(|_| check) {
+    // Not `.filter(|_| check)`: that would still run the scan.
+    let bad = if check { first_out_of_range(&ix, vertex_count, parallel) } else { None };
+    if let Some((t, corner)) = bad {
         return Err(Error::new(
             TEXSPACE_ERROR_INDEX_OUT_OF_RANGE,
             format!(

@@ -377,6 +377,21 @@ fn single_pass_gives_the_same_results_and_keeps_its_documented_contract() {
         assert_eq!(r, TEXSPACE_ERROR_INDEX_OUT_OF_RANGE);
         assert!(last_error().contains("triangle 12345"), "{}", last_error());
     }
+    // With the bad index in the last triangle (one thread), the flag's
+    // call reports it after the core has written the chunks before it (the
+    // partial write the header documents); the default writes nothing.
+    ix[12_345][2] = ix[12_344][2];
+    ix[t - 1][0] = v as u32;
+    let one = |o: texspace_options| frames(&texspace_options { threads: 1, ..o }, &ix, &p, false);
+    let (r, m, st) = one(checked);
+    assert_eq!(r, TEXSPACE_ERROR_INDEX_OUT_OF_RANGE);
+    assert!(m.iter().all(|&x| x == 7.0) && st.iter().all(|&s| s == 9));
+    let (r, _, st) = one(single);
+    assert_eq!(r, TEXSPACE_ERROR_INDEX_OUT_OF_RANGE);
+    assert!(last_error().contains(&format!("triangle {}", t - 1)), "{}", last_error());
+    assert_ne!(st[0], 9, "the chunks before the error are written with the flag");
+    ix[t - 1][0] = 0;
+    ix[12_345][2] = v as u32 + 3;
     // Per-vertex frames compute before they write: nothing written on that
     // error even with the flag.
     let (mut m, mut n) = (vec![7f32; 27 * t], 5usize);
