@@ -246,7 +246,7 @@ pub unsafe fn rows<'a, S: Coord, const N: usize>(
         })?;
         // SAFETY: row i starts at byte i·stride < extent, at any alignment
         // inside an interleaved buffer (hence read_unaligned).
-        let bad = gather(ptr.cast::<u8>(), stride, &mut v.spare_capacity_mut()[..count], parallel).filter(|_| check);
+        let bad = gather(ptr.cast::<u8>(), stride, &mut v.spare_capacity_mut()[..count], parallel, check);
         // SAFETY: `gather` wrote every one of the `count` rows.
         v.set_len(count);
         (Cow::Owned(v), bad)
@@ -264,8 +264,9 @@ pub unsafe fn rows<'a, S: Coord, const N: usize>(
 }
 
 /// Copies rows `stride` bytes apart from `base` into `dst` (every entry is
-/// written) in blocks, each checked finite while it is in cache, on the
-/// core's thread pool when large; the first row with a non-finite entry.
+/// written) in blocks, each checked finite while it is in cache when
+/// `check`, on the core's thread pool when large; the first row with a
+/// non-finite entry (always `None` without `check`).
 ///
 /// # Safety
 /// `base` is valid for reads of `(dst.len() − 1)·stride + N·sizeof(S)` bytes.
@@ -274,6 +275,7 @@ unsafe fn gather<S: Coord, const N: usize>(
     stride: usize,
     dst: &mut [core::mem::MaybeUninit<[S; N]>],
     parallel: bool,
+    check: bool,
 ) -> Option<usize> {
     use rayon::prelude::*;
     const BLOCK: usize = 4096;
@@ -283,6 +285,9 @@ unsafe fn gather<S: Coord, const N: usize>(
         for (j, d) in dst.iter_mut().enumerate() {
             // SAFETY: row first + j < dst.len() lies inside the caller's buffer.
             d.write(unsafe { core::ptr::read_unaligned((base as *const u8).add((first + j) * stride).cast()) });
+        }
+        if !check {
+            return None;
         }
         // SAFETY: every entry of `dst` was written just above.
         let rows = unsafe { core::slice::from_raw_parts(dst.as_ptr().cast::<[S; N]>(), dst.len()) };
