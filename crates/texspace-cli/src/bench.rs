@@ -90,7 +90,12 @@ impl BenchMesh {
 
 /// A seeded indexed UV sphere with about `target` triangles: `s` stacks and
 /// `2s` segments, one triangle per quad at the poles, the seam duplicated so
-/// the uvs are continuous, the radius jittered by ±1 %.
+/// the uvs are continuous, the radius jittered by ±5 % of the stack
+/// spacing (π/s), so that neighbouring faces stay within a few degrees
+/// at every size, as a scanned or modelled surface does (a jitter of a
+/// fixed ±1 % of the radius, as before, exceeds the edges from about 1M
+/// triangles on: the per-vertex normals become noise and most vertices sit
+/// on hard edges, which no real mesh does).
 fn uv_sphere(target: usize, seed: u64) -> BenchMesh {
     let s = ((target as f64 / 4.0).sqrt().round() as usize).max(3);
     let m = 2 * s;
@@ -109,7 +114,7 @@ fn uv_sphere(target: usize, seed: u64) -> BenchMesh {
             let u = j as f64 / m as f64;
             let ph = u * 2.0 * std::f64::consts::PI;
             let n = [th.sin() * ph.cos(), th.sin() * ph.sin(), th.cos()];
-            let r = 1.0 + 0.01 * (2.0 * next() - 1.0);
+            let r = 1.0 + 0.05 * (std::f64::consts::PI / s as f64) * (2.0 * next() - 1.0);
             pos.push(n.map(|x| (x * r) as f32));
             nrm.push(n.map(|x| x as f32));
             uv.push([u as f32, v as f32]);

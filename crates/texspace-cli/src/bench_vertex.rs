@@ -6,7 +6,18 @@
 
 use std::collections::HashMap;
 use std::fmt::Write;
-use texspace::vertex::{self, Pooling};
+use texspace::vertex::{self, Pooling, VertexFrames, VertexScratch};
+
+/// How a per-vertex row calls the driver.
+#[derive(Clone, Copy)]
+enum How {
+    /// `vertex_frames_with`: every output and buffer allocated afresh.
+    Fresh,
+    /// `vertex_frames_into` with the output and scratch of the previous pass.
+    Reused,
+    /// Every key through the exact fan path (the fast path's reference).
+    Fans,
+}
 use texspace::{batch, BatchOptions, MeshView, Status};
 
 /// One measured per-vertex row.
@@ -39,15 +50,29 @@ pub fn measure(mesh: &MeshView<f32>, all: usize, runs: usize, time_pair: impl Fn
     let mut rows = Vec::new();
     for threads in [1usize, all] {
         let opts = BatchOptions { threads: if threads == all && all > 1 { None } else { Some(threads) }, ..Default::default() };
-        for (what, pooling) in [
-            ("texspace vertex frames", Pooling::default()),
-            ("texspace vertex frames, welded ids", Pooling { position_ids: Some(&ids), normals: None }),
+        let welded = Pooling { position_ids: Some(&ids), normals: None };
+        let mut reused = (VertexFrames::default(), VertexScratch::default());
+        for (what, pooling, how) in [
+            ("texspace vertex frames", Pooling::default(), How::Fresh),
+            ("texspace vertex frames, welded ids", welded, How::Fresh),
+            ("texspace vertex frames, reused buffers", Pooling::default(), How::Reused),
+            ("exact fan path for every key (baseline)", Pooling::default(), How::Fans),
         ] {
             let (v, f) = time_pair(
                 runs,
-                &mut || {
-                    let r = vertex::vertex_frames_with(mesh, &pooling, &opts).expect("vertex frames");
-                    std::hint::black_box(r);
+                &mut || match how {
+                    How::Fresh => {
+                        let r = vertex::vertex_frames_with(mesh, &pooling, &opts).expect("vertex frames");
+                        std::hint::black_box(r);
+                    }
+                    How::Reused => {
+                        vertex::vertex_frames_into(mesh, &pooling, &opts, &mut reused.0, &mut reused.1).expect("vertex frames");
+                        std::hint::black_box(&reused.0);
+                    }
+                    How::Fans => {
+                        let r = vertex::vertex_frames_by_fans(mesh, &pooling, &opts).expect("vertex frames");
+                        std::hint::black_box(r);
+                    }
                 },
                 &mut || {
                     batch::frames(mesh, &opts, &mut frames, &mut status).expect("frames");
@@ -65,7 +90,7 @@ pub fn measure(mesh: &MeshView<f32>, all: usize, runs: usize, time_pair: impl Fn
 /// The per-vertex table, and the per-vertex peers against texspace's
 /// single-thread per-vertex time.
 pub fn report(rows: &[VertexRow], peers: Option<&[(String, f64)]>, fmt_ns: impl Fn(f64) -> String, out: &mut String) -> std::fmt::Result {
-    writeln!(out, "\nPer-vertex frames (re-indexed output allocated and filled) against per-triangle frames, alternating in one run:\n")?;
+    writeln!(out, "\nPer-vertex frames (re-indexed output allocated and filled, unless reused) against per-triangle frames (into reused buffers), alternating in one run:\n")?;
     writeln!(out, "| path | threads | ns/triangle | per-triangle frames ns/tri | ÷ per-triangle |")?;
     writeln!(out, "|---|---:|---:|---:|---:|")?;
     for r in rows {

@@ -1,11 +1,6 @@
-//! Vertex adjacency for the per-vertex driver ([`crate::vertex`]): the
-//! pooling key of every input vertex, the vertices of every key, and the
-//! corners of every vertex (a CSR table built once by a counting sort).
-//! All of it is the same for any thread count: the corners of a vertex are
-//! listed in slot order (`3·triangle + corner`), whichever thread wrote
-//! them.
+//! Vertex pooling for the per-vertex driver ([`crate::vertex`]): the
+//! pooling key of every input vertex and the vertices of every key.
 
-use crate::par;
 use crate::scalar::Real;
 
 /// Bits of a coordinate for bit-equality (`−0` and `+0` alike).
@@ -125,57 +120,4 @@ pub(crate) fn classes(nv: usize, ids: Option<&[u32]>, bits: impl Fn(usize) -> [u
         fill[k as usize] += 1;
     }
     Classes { key, members: Some((start, list)) }
-}
-
-/// The corners of every vertex, as one table per part of the triangles
-/// (contiguous ranges, in order): part `p` lists vertex `v`'s corners in
-/// `slots[p][start[p][v]..start[p][v + 1]]`, slot numbers `3·t + k`
-/// ascending. Read part after part, a vertex's corners come in slot order
-/// whatever the number of parts, so nothing built on the table depends on
-/// it. Each part's table is built by one thread, in its own memory.
-pub(crate) struct Corners {
-    start: Vec<Vec<u32>>,
-    slots: Vec<Vec<u32>>,
-}
-
-impl Corners {
-    /// Vertex `v`'s corners (slot numbers, ascending).
-    #[inline]
-    pub fn of(&self, v: u32) -> impl Iterator<Item = u32> + '_ {
-        let v = v as usize;
-        self.start.iter().zip(&self.slots).flat_map(move |(st, sl)| sl[st[v] as usize..st[v + 1] as usize].iter().copied())
-    }
-}
-
-/// The corner tables from per-part vertex counts: `counts[p]` counted the
-/// corners of triangles `bounds[p]..bounds[p + 1]` per vertex; `vertex(t)`
-/// gives a triangle's vertices.
-pub(crate) fn corners(bounds: &[usize], counts: Vec<Vec<u32>>, vertex: impl Fn(usize) -> [usize; 3] + Sync + Send) -> Corners {
-    let parts = counts.len();
-    let mut start: Vec<Vec<u32>> = Vec::with_capacity(parts);
-    let mut slots: Vec<Vec<u32>> = Vec::with_capacity(parts);
-    let built = par::map_owned(counts, |p, mut count| {
-        // Exclusive prefix sums, in place; `count` becomes the cursors.
-        let mut at = 0u32;
-        let mut st = Vec::with_capacity(count.len() + 1);
-        for c in count.iter_mut() {
-            st.push(at);
-            at += *c;
-            *c = st[st.len() - 1];
-        }
-        st.push(at);
-        let mut sl = vec![0u32; at as usize];
-        for t in bounds[p]..bounds[p + 1] {
-            for (k, v) in vertex(t).into_iter().enumerate() {
-                sl[count[v] as usize] = (3 * t + k) as u32;
-                count[v] += 1;
-            }
-        }
-        (st, sl)
-    });
-    for (st, sl) in built {
-        start.push(st);
-        slots.push(sl);
-    }
-    Corners { start, slots }
 }

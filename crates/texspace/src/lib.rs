@@ -30,7 +30,9 @@
 //! assert_eq!(f.matrix, [[2.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 2.0]]);
 //! ```
 
-// `unsafe` is confined to `simd` (the AVX2 intrinsics, chosen at run time).
+// `unsafe` is confined to `simd` (the AVX2 intrinsics, chosen at run time)
+// and to one pointer of the per-vertex driver (`vertex_reduce::States`: each
+// thread writes only the key states its part owns).
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
@@ -49,6 +51,8 @@ pub mod scalar;
 #[allow(unsafe_code)]
 pub mod simd;
 pub mod vertex;
+mod vertex_fans;
+mod vertex_fast;
 mod vertex_reduce;
 mod view;
 

@@ -315,7 +315,9 @@ pub fn from_triangle_frames_with<S: Real>(
     check_len("per-triangle frames", t, frames.len())?;
     check_len("per-triangle status", t, status.len())?;
     let cls = classes(mesh, pooling)?;
-    Ok(vertex_reduce::run(mesh, &cls, Source::Frames(frames, status), None)?.0)
+    let mut out = VertexFrames::default();
+    vertex_reduce::run(mesh, &cls, Source::Frames(frames, status), None, &mut out, &mut VertexScratch::default(), false)?;
+    Ok(out)
 }
 
 fn check_len(what: &'static str, expected: usize, got: usize) -> Result<(), BatchError> {
@@ -372,6 +374,39 @@ pub fn vertex_frames_with<S: Real>(
     pooling: &Pooling<S>,
     opts: &BatchOptions,
 ) -> Result<(VertexFrames<S>, Summary), BatchError> {
+    let mut out = VertexFrames::default();
+    let summary = vertex_frames_into(mesh, pooling, opts, &mut out, &mut VertexScratch::default())?;
+    Ok((out, summary))
+}
+
+/// [`vertex_frames_with`] into an existing result, with the driver's
+/// buffers kept in `scratch`: for repeated calls (an editor, a rule or
+/// depth control), which then allocate nothing once the buffers have
+/// grown to the mesh. `out` is overwritten whole (its vectors keep their
+/// memory); the result is the same bit for bit as [`vertex_frames_with`]'s.
+/// On error `out` is left in an unspecified but valid state.
+///
+/// ```
+/// use texspace::vertex::{self, Pooling, VertexFrames, VertexScratch};
+/// use texspace::{BatchOptions, MeshView};
+/// let p = [[0.0f32, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 1.0, 0.0], [2.0, 1.0, 0.0]];
+/// let c = [[0.0f32, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]];
+/// let ix = [[0u32, 1, 2], [1, 3, 2]];
+/// let mesh = MeshView { positions: &p, uvs: &c, indices: Some(&ix) };
+/// let (mut out, mut scratch) = (VertexFrames::default(), VertexScratch::default());
+/// for _ in 0..3 {
+///     vertex::vertex_frames_into(&mesh, &Pooling::default(), &BatchOptions::default(), &mut out, &mut scratch).unwrap();
+/// }
+/// assert_eq!(out.len(), 4);
+/// assert_eq!(out.dpds[0], [2.0, 0.0, 0.0]); // ∂p/∂s: one unit of s is two of x
+/// ```
+pub fn vertex_frames_into<S: Real>(
+    mesh: &MeshView<S>,
+    pooling: &Pooling<S>,
+    opts: &BatchOptions,
+    out: &mut VertexFrames<S>,
+    scratch: &mut VertexScratch<S>,
+) -> Result<Summary, BatchError> {
     if opts.frame.mode != Mode::Direction {
         return Err(BatchError::BadParameter(
             "per-vertex frames average the rows of M (mode direction); mode vector is per triangle only".into(),
@@ -379,7 +414,23 @@ pub fn vertex_frames_with<S: Real>(
     }
     mesh.triangle_count()?;
     let cls = classes(mesh, pooling)?;
-    vertex_reduce::run(mesh, &cls, Source::Compute(opts), opts.threads)
+    vertex_reduce::run(mesh, &cls, Source::Compute(opts), opts.threads, out, scratch, false)
+}
+
+/// [`vertex_frames_with`] with every pooling key settled by the exact fan
+/// path, none by the fast path: the reference the fast path is tested
+/// against (the two agree bit for bit). Slower; for tests and benchmarks.
+#[doc(hidden)]
+pub fn vertex_frames_by_fans<S: Real>(
+    mesh: &MeshView<S>,
+    pooling: &Pooling<S>,
+    opts: &BatchOptions,
+) -> Result<(VertexFrames<S>, Summary), BatchError> {
+    mesh.triangle_count()?;
+    let cls = classes(mesh, pooling)?;
+    let mut out = VertexFrames::default();
+    let s = vertex_reduce::run(mesh, &cls, Source::Compute(opts), opts.threads, &mut out, &mut VertexScratch::default(), true)?;
+    Ok((out, s))
 }
 
 /// Unit texture-space light directions per output vertex:
@@ -442,3 +493,4 @@ pub fn vertex_lights<S: Real>(
 /// The `f32` arctangent the per-vertex corner weights use (`y ≥ 0`): a
 /// polynomial within 4·2⁻²⁴ relative error of `atan2` on exact arguments.
 pub use crate::vertex_reduce::atan2_f32;
+pub use crate::vertex_reduce::VertexScratch;

@@ -1,22 +1,32 @@
 //! The per-vertex batch driver behind [`crate::vertex`]: threaded, and the
 //! same bit for bit for any thread count.
 //!
-//! 1. **Triangles** (parallel over contiguous parts, [`batch::CHUNK`]
-//!    triangles at a time): the batch kernel's frames go into a buffer the
-//!    size of one chunk and are reduced at once to what the gather needs
-//!    (`∂p/∂s`, `∂p/∂t`, `n̂`, `b/a`, the three corner angles, the corners'
-//!    pooling keys, the sign group); the per-triangle frames of the whole
-//!    mesh are never stored. Each part also counts its corners per vertex.
-//! 2. **Adjacency**: the corners of every vertex in slot order, by a
-//!    counting sort per part ([`adjacency::corners`], one table per part,
-//!    read part after part).
-//! 3. **Fans** (parallel over ranges of keys): each pooling key's corners
-//!    are split into fans ([`fan::fans`]) and each fan is accumulated in a
-//!    fixed order (its corners in slot order), so no sum depends on which
-//!    thread ran it. Each input vertex's output vertices are decided here.
+//! 1. **Triangles** (parallel over contiguous parts, one per thread,
+//!    [`batch::CHUNK`] triangles at a time): the batch kernel's frames go
+//!    into a buffer the size of one chunk and are reduced at once to what a
+//!    vertex needs (`∂p/∂s`, `∂p/∂t`, `n̂`, `b/a`, the three corner angles,
+//!    the corners' pooling keys, the sign group); the per-triangle frames of
+//!    the whole mesh are never stored. Each corner is added straight away to
+//!    its key's running state ([`vertex_fast`]) when the part owns the key
+//!    (all of the key's corners lie in the part: a pass over the indices
+//!    finds out, when there are several parts); the others are kept and
+//!    added afterwards, part after part, so every key's corners are added in
+//!    slot order (`3·triangle + corner`) whatever the number of parts.
+//! 2. **Keys the fast path settles** (almost all): their corners form one
+//!    fan and the running sums are its result.
+//! 3. **The others** (a mirror line or a hard edge through them, degenerate
+//!    triangles, several fans): their corners are listed in slot order,
+//!    their triangles' records computed again (the kernel gives the same
+//!    bits for a triangle wherever it is), and each key is split into fans
+//!    and accumulated by the exact path ([`vertex_fans`]), in parallel over
+//!    ranges of keys.
 //! 4. **Output** (parallel over ranges of vertices, then of triangles):
 //!    output vertices are numbered by a prefix sum in input-vertex order
 //!    and written; the index list is re-numbered.
+//!
+//! With a [`VertexScratch`] kept between calls and an output reused
+//! ([`crate::vertex::vertex_frames_into`]), no buffer is allocated afresh.
+
 //!
 //! # Precision
 //!
@@ -35,14 +45,15 @@
 //! checks this against the `f64` path on jittered spheres, with and
 //! without mirrored and degenerate triangles.
 
-use crate::adjacency::{self, Classes, Corners};
+use crate::adjacency::Classes;
 use crate::batch::{self, corner_indices, BatchError, BatchOptions, MeshView, Stores, Summary, CHUNK};
-use crate::fan::{self, Corner, HARD_EDGE_COSINE};
 use crate::frame::Status;
 use crate::par;
 use crate::scalar::Real;
 use crate::vertex::{VertexFrames, VertexStatus};
-use core::sync::atomic::{AtomicU32, Ordering::Relaxed};
+use crate::vertex_fans::{Entry, FanOut, Gather, KeysOut};
+use crate::vertex_fast::{KeyState, COMPLEX, SEEN};
+use core::sync::atomic::{AtomicU32, AtomicU8, AtomicUsize, Ordering::Relaxed};
 
 /// Where the per-triangle frames come from.
 pub(crate) enum Source<'a, S> {
@@ -52,67 +63,86 @@ pub(crate) enum Source<'a, S> {
     Compute(&'a BatchOptions),
 }
 
-/// What the gather needs of one triangle.
+/// What a vertex needs of one triangle.
 #[derive(Clone, Copy, Default)]
-struct Tri<S> {
-    dpds: [S; 3],
-    dpdt: [S; 3],
+pub(crate) struct Tri<S> {
+    pub dpds: [S; 3],
+    pub dpdt: [S; 3],
     /// Unit normal (OK triangles); the fallback matrix's third row otherwise.
-    n: [S; 3],
-    ba: S,
-    angle: [S; 3],
-    keys: [u32; 3],
+    pub n: [S; 3],
+    pub ba: S,
+    pub angle: [S; 3],
+    pub keys: [u32; 3],
+    /// `n̂` rounded towards zero to multiples of 1/127 (the fast path's
+    /// hard-edge test).
+    pub q: [i8; 3],
 }
 
 /// Group of a degenerate triangle.
-const DEGENERATE: u8 = u8::MAX;
-/// No fan.
-const NONE: u32 = u32::MAX;
-/// Keys per work item of the fan stage, vertices per work item of the output.
-const KEYS_PER_ITEM: usize = 2048;
+pub(crate) const DEGENERATE: u8 = u8::MAX;
+/// Vertices per work item of the output.
+const VERTICES_PER_ITEM: usize = 8192;
+/// Corners per work item of the exact path (at least).
+const CORNERS_PER_ITEM: usize = 4096;
+/// Key owner: no part yet; several parts.
+const UNSET: u8 = u8::MAX;
+const SHARED: u8 = u8::MAX - 1;
+/// What stage 2 made of a key: no corners, one fan (the fast path's
+/// result), or left to the exact path.
+const NO_CORNERS: u8 = 0;
+const ONE_FAN: u8 = 1;
+const EXACT: u8 = 2;
+/// Triangles whose key states are touched (loaded, in one burst of
+/// independent reads) before their corners are added.
+const TOUCH: usize = 256;
+/// At most this many parts (part numbers are bytes below [`SHARED`]).
+const MAX_PARTS: usize = 64;
 
-/// A fan's result (or a key's fallback).
-#[derive(Clone, Copy)]
-struct FanOut<S> {
-    dpds: [S; 3],
-    dpdt: [S; 3],
-    n: [S; 3],
-    ba: S,
-    /// Angle weight (for "the heaviest fan").
-    w: S,
-    /// Sign group (0, 1), or 2 for a key's fallback.
-    group: u8,
+/// Buffers kept between calls of the per-vertex driver
+/// ([`crate::vertex::vertex_frames_into`]): with one kept and the output
+/// reused, repeated calls on meshes of similar size allocate nothing.
+pub struct VertexScratch<S> {
+    state: Vec<KeyState<S>>,
+    /// Per key: [`NO_CORNERS`], [`ONE_FAN`] or [`EXACT`].
+    class: Vec<u8>,
+    own: Vec<AtomicU8>,
+    refd: Vec<AtomicU8>,
+    base: Vec<u32>,
 }
 
-/// What one range of keys produced.
-#[derive(Default)]
-struct KeysOut<S> {
-    fans: Vec<FanOut<S>>,
-    /// Output vertices of each input vertex of these keys: (fan, status).
-    outs: Vec<(u32, u8)>,
+impl<S> Default for VertexScratch<S> {
+    fn default() -> Self {
+        VertexScratch { state: Vec::new(), class: Vec::new(), own: Vec::new(), refd: Vec::new(), base: Vec::new() }
+    }
 }
 
-fn zero<S: Real>() -> S {
+impl<S> core::fmt::Debug for VertexScratch<S> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "VertexScratch {{ keys: {} }}", self.state.capacity())
+    }
+}
+
+pub(crate) fn zero<S: Real>() -> S {
     S::from_f64(0.0)
 }
-fn dot<S: Real>(a: [S; 3], b: [S; 3]) -> S {
+pub(crate) fn dot<S: Real>(a: [S; 3], b: [S; 3]) -> S {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
-fn sub<S: Real>(a: [S; 3], b: [S; 3]) -> [S; 3] {
+pub(crate) fn sub<S: Real>(a: [S; 3], b: [S; 3]) -> [S; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
-fn cross<S: Real>(a: [S; 3], b: [S; 3]) -> [S; 3] {
+pub(crate) fn cross<S: Real>(a: [S; 3], b: [S; 3]) -> [S; 3] {
     [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 }
-fn scale<S: Real>(a: [S; 3], k: S) -> [S; 3] {
+pub(crate) fn scale<S: Real>(a: [S; 3], k: S) -> [S; 3] {
     [a[0] * k, a[1] * k, a[2] * k]
 }
-fn add_to<S: Real>(acc: &mut [S; 3], v: [S; 3], w: S) {
+pub(crate) fn add_to<S: Real>(acc: &mut [S; 3], v: [S; 3], w: S) {
     for k in 0..3 {
         acc[k] = acc[k] + w * v[k];
     }
 }
-fn unit<S: Real>(v: [S; 3]) -> Option<[S; 3]> {
+pub(crate) fn unit<S: Real>(v: [S; 3]) -> Option<[S; 3]> {
     let l = dot(v, v).sqrt();
     if l > S::from_f64(1e-300) && l.to_f64().is_finite() {
         Some(scale(v, S::from_f64(1.0) / l))
@@ -195,62 +225,68 @@ fn reduce<S: Real>(mesh: &MeshView<S>, ix: [usize; 3], key: &[u32], m: &[[S; 3];
     let d0 = [c[1][0] - c[0][0], c[1][1] - c[0][1]];
     let d1 = [c[2][0] - c[1][0], c[2][1] - c[1][1]];
     let group = ((d0[0] * d1[1] - d1[0] * d0[1]) < zero()) as u8;
+    let n = unit(m[2]).unwrap_or([zero(); 3]);
     let tri = Tri {
         dpds: m[0],
         dpdt: m[1],
-        n: unit(m[2]).unwrap_or([zero(); 3]),
+        n,
         ba: dot(m[2], m[2]).sqrt(),
         angle: [zero(); 3],
         keys,
+        q: n.map(|x| (x.to_f64() * 127.0) as i32 as i8),
     };
     (tri, group)
 }
 
-/// A part's summary and corner count per vertex.
-type PartResult = Result<(Summary, Vec<u32>), BatchError>;
 
-/// Stage 1 for triangles `first..first + tris.len()`: records, groups and
-/// the part's corner count per vertex.
-fn part<S: Real>(mesh: &MeshView<S>, src: &Source<S>, key: &[u32], first: usize, tris: &mut [Tri<S>], groups: &mut [u8]) -> PartResult {
-    let nv = mesh.positions.len();
-    let mut count = vec![0u32; nv];
-    let mut sum = Summary::default();
-    let (mut mb, mut sb) = (Vec::new(), Vec::new());
-    let mut pos: [[Vec<S>; 3]; 3] = Default::default();
-    let mut angles = Vec::new();
-    for (c, (tc, gc)) in tris.chunks_mut(CHUNK).zip(groups.chunks_mut(CHUNK)).enumerate() {
-        let t0 = first + c * CHUNK;
+/// The triangle stage's buffers for one chunk.
+#[derive(Default)]
+struct Chunk<S> {
+    mb: Vec<[[S; 3]; 3]>,
+    sb: Vec<Status>,
+    pos: [[Vec<S>; 3]; 3],
+    angles: Vec<[S; 3]>,
+    tris: Vec<Tri<S>>,
+    groups: Vec<u8>,
+}
+
+impl<S: Real> Chunk<S> {
+    /// The records and sign groups of triangles `t0 .. t0 + n` (`n ≤ CHUNK`)
+    /// of `mesh`, and the kernel's summary of them.
+    fn load(&mut self, mesh: &MeshView<S>, src: &Source<S>, key: &[u32], t0: usize, n: usize) -> Result<Summary, BatchError> {
+        let nv = mesh.positions.len();
+        let mut sum = Summary::default();
         let (ms, ss): (&[[[S; 3]; 3]], &[Status]) = match src {
-            Source::Frames(f, s) => (&f[t0..t0 + tc.len()], &s[t0..t0 + tc.len()]),
+            Source::Frames(f, s) => (&f[t0..t0 + n], &s[t0..t0 + n]),
             Source::Compute(opts) => {
-                mb.resize(tc.len(), [[zero::<S>(); 3]; 3]);
-                sb.resize(tc.len(), Status::OK);
+                self.mb.resize(n, [[zero::<S>(); 3]; 3]);
+                self.sb.resize(n, Status::OK);
                 let one = BatchOptions { threads: Some(1), stores: Stores::Cached, ..**opts };
-                sum = merge(sum, batch::frames_range(mesh, &one, t0, &mut mb, &mut sb)?);
-                (&mb, &sb)
+                sum = batch::frames_range(mesh, &one, t0, &mut self.mb[..n], &mut self.sb[..n])?;
+                (&self.mb[..n], &self.sb[..n])
             }
         };
-        let n = tc.len();
-        for plane in pos.iter_mut().flatten() {
+        for plane in self.pos.iter_mut().flatten() {
             plane.resize(n, zero());
         }
-        angles.resize(n, [zero(); 3]);
+        self.angles.resize(n, [zero(); 3]);
+        self.tris.resize(n, Tri::default());
+        self.groups.resize(n, 0);
         for i in 0..n {
             let ix = corner_indices(mesh, t0 + i, nv)?;
             for (k, &v) in ix.iter().enumerate() {
-                count[v] += 1;
                 for a in 0..3 {
-                    pos[k][a][i] = mesh.positions[v][a];
+                    self.pos[k][a][i] = mesh.positions[v][a];
                 }
             }
-            (tc[i], gc[i]) = reduce(mesh, ix, key, &ms[i], ss[i]);
+            (self.tris[i], self.groups[i]) = reduce(mesh, ix, key, &ms[i], ss[i]);
         }
-        corner_angles(&pos, &mut angles);
-        for (t, a) in tc.iter_mut().zip(&angles) {
+        corner_angles(&self.pos, &mut self.angles[..n]);
+        for (t, a) in self.tris[..n].iter_mut().zip(&self.angles) {
             t.angle = *a;
         }
+        Ok(sum)
     }
-    Ok((sum, count))
 }
 
 fn merge(a: Summary, b: Summary) -> Summary {
@@ -265,133 +301,412 @@ fn merge(a: Summary, b: Summary) -> Summary {
     }
 }
 
-fn atomics(n: usize) -> Vec<AtomicU32> {
-    par::map(n, |_| AtomicU32::new(0))
+/// The key states, written by several parts at once, each only at the keys
+/// it owns.
+#[derive(Clone, Copy)]
+struct States<S>(*mut KeyState<S>);
+// SAFETY: the pointer is only dereferenced through `at`, whose callers
+// guarantee that no two threads reach the same key (see `at`).
+#[allow(unsafe_code)]
+unsafe impl<S: Send> Send for States<S> {}
+#[allow(unsafe_code)]
+unsafe impl<S: Send> Sync for States<S> {}
+
+impl<S: Real> States<S> {
+    /// # Safety
+    /// `k` is within the states, and while the reference lives no other
+    /// thread uses key `k` (each key is owned by one part).
+    #[inline(always)]
+    #[allow(unsafe_code)]
+    unsafe fn at<'a>(self, k: u32) -> &'a mut KeyState<S> {
+        &mut *self.0.add(k as usize)
+    }
+
+    /// Read key `k`'s flags (to bring its state into the cache).
+    ///
+    /// # Safety
+    /// As [`States::at`].
+    #[inline(always)]
+    #[allow(unsafe_code)]
+    unsafe fn peek(self, k: u32) -> u8 {
+        let s = self.0.add(k as usize);
+        (*s).flags ^ ((*s).acc.w == zero::<S>()) as u8
+    }
+}
+
+/// `v[..n]`, every element `x` beyond the old length (the rest is
+/// overwritten by the caller): no second pass over reused memory.
+fn fit<T: Clone>(v: &mut Vec<T>, n: usize, x: T) {
+    v.truncate(n);
+    v.resize(n, x);
+}
+
+/// The owner of every key: the part all of its corners lie in, or
+/// [`SHARED`]; also checks every index.
+fn owners<S: Real>(mesh: &MeshView<S>, key: &[u32], bounds: &[usize], own: &mut Vec<AtomicU8>) -> Result<(), BatchError> {
+    let nv = mesh.positions.len();
+    own.truncate(nv);
+    for o in own.iter_mut() {
+        *o.get_mut() = UNSET;
+    }
+    own.resize_with(nv, || AtomicU8::new(UNSET));
+    let own = &own[..];
+    let res = par::map(bounds.len() - 1, |p| -> Result<(), BatchError> {
+        let p = p as u8;
+        for t in bounds[p as usize]..bounds[p as usize + 1] {
+            for v in corner_indices(mesh, t, nv)? {
+                let o = &own[key[v] as usize];
+                let now = o.load(Relaxed);
+                if now == p || now == SHARED {
+                    continue;
+                }
+                if now != UNSET || o.compare_exchange(UNSET, p, Relaxed, Relaxed).is_err_and(|x| x != p) {
+                    o.store(SHARED, Relaxed);
+                }
+            }
+        }
+        Ok(())
+    });
+    res.into_iter().collect()
+}
+
+/// What one part of the triangle stage hands on: its summary and the
+/// corners of keys it does not own, in slot order.
+type PartOut<S> = Result<(Summary, Vec<(Tri<S>, u8, u8)>), BatchError>;
+
+/// Stage 1 for triangles `first..end`, part `p`.
+#[allow(clippy::too_many_arguments)]
+fn part<S: Real>(mesh: &MeshView<S>, src: &Source<S>, cls: &Classes, first: usize, end: usize, p: u8, own: Option<&[AtomicU8]>, states: States<S>, refd: Option<&[AtomicU8]>) -> PartOut<S> {
+    let mut ch = Chunk::default();
+    let mut sum = Summary::default();
+    let mut shared = Vec::new();
+    let mut t0 = first;
+    while t0 < end {
+        let n = CHUNK.min(end - t0);
+        sum = merge(sum, ch.load(mesh, src, &cls.key, t0, n)?);
+        let owned = |key: u32| own.is_none_or(|o| o[key as usize].load(Relaxed) == p);
+        for (tb, gb) in ch.tris[..n].chunks(TOUCH).zip(ch.groups[..n].chunks(TOUCH)) {
+            // The states of the next triangles' keys, loaded together: the
+            // loads are independent, so their cache misses overlap, and the
+            // adds below find the states in the cache.
+            let mut touched = 0u8;
+            for tr in tb {
+                for &key in &tr.keys {
+                    if owned(key) {
+                        // SAFETY: as below.
+                        #[allow(unsafe_code)]
+                        let f = unsafe { states.peek(key) };
+                        touched ^= f;
+                    }
+                }
+            }
+            core::hint::black_box(touched);
+            for (tr, &g) in tb.iter().zip(gb) {
+                for k in 0..3 {
+                    let key = tr.keys[k];
+                    if owned(key) {
+                        // SAFETY: this part owns `key` (or is the only part): no
+                        // other thread touches its state during this stage.
+                        #[allow(unsafe_code)]
+                        let st = unsafe { states.at(key) };
+                        st.add(tr, g, k, key);
+                    } else {
+                        shared.push((*tr, g, k as u8));
+                    }
+                }
+            }
+        }
+        if let Some(r) = refd {
+            for t in t0..t0 + n {
+                for v in vertex_of(mesh, t) {
+                    r[v].store(1, Relaxed);
+                }
+            }
+        }
+        t0 += n;
+    }
+    Ok((sum, shared))
+}
+
+/// A triangle's vertices (already checked).
+#[inline(always)]
+fn vertex_of<S>(mesh: &MeshView<S>, t: usize) -> [usize; 3] {
+    match mesh.indices {
+        Some(ix) => ix[t].map(|i| i as usize),
+        None => [3 * t, 3 * t + 1, 3 * t + 2],
+    }
 }
 
 /// The whole driver (see the [module documentation](self)); `threads` as
 /// [`BatchOptions::threads`].
-pub(crate) fn run<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: Source<S>, threads: Option<usize>) -> Result<(VertexFrames<S>, Summary), BatchError> {
-    par::install(threads, || run_here(mesh, cls, &src))?
+/// `exact_only` sends every key through the exact path (for tests).
+pub(crate) fn run<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: Source<S>, threads: Option<usize>, out: &mut VertexFrames<S>, scratch: &mut VertexScratch<S>, exact_only: bool) -> Result<Summary, BatchError> {
+    par::install(threads, || run_here(mesh, cls, &src, out, scratch, exact_only))?
 }
 
-fn run_here<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>) -> Result<(VertexFrames<S>, Summary), BatchError> {
+/// The keys the fast path could not settle: their output vertices and
+/// every corner's output vertex within its input vertex.
+#[derive(Default)]
+struct Exact<S> {
+    fans: Vec<FanOut<S>>,
+    outs: Vec<(u32, u8)>,
+    /// Per input vertex (of those keys): number of output vertices, first in `outs`.
+    count: Vec<u32>,
+    src: Vec<u32>,
+    /// Slots of their corners, ascending, and each one's output vertex.
+    slots: Vec<u32>,
+    lab: Vec<u32>,
+}
+
+fn run_here<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>, out: &mut VertexFrames<S>, scratch: &mut VertexScratch<S>, exact_only: bool) -> Result<Summary, BatchError> {
     let t = mesh.triangle_count()?;
     let nv = mesh.positions.len();
-    // Stage 1: contiguous parts, one per thread (at most 8: each holds a
-    // count per vertex).
-    let parts = par::threads().min(8).min(t.div_ceil(CHUNK)).max(1);
+    let welded = cls.members.is_some();
+    // Stage 1: contiguous parts, one per thread.
+    let parts = par::threads().min(MAX_PARTS).min(t.div_ceil(CHUNK)).max(1);
     let per = t.div_ceil(parts).div_ceil(CHUNK).max(1) * CHUNK;
     let bounds: Vec<usize> = (0..=parts).map(|p| (p * per).min(t)).collect();
-    let mut tris = vec![Tri::<S>::default(); t];
-    let mut groups = vec![0u8; t];
-    let mut results: Vec<Option<PartResult>> = (0..parts).map(|_| None).collect();
-    {
-        let mut items = Vec::with_capacity(parts);
-        let (mut tr, mut gr, mut rr) = (&mut tris[..], &mut groups[..], &mut results[..]);
-        for p in 0..parts {
-            let n = bounds[p + 1] - bounds[p];
-            let (a, b) = tr.split_at_mut(n);
-            let (c, d) = gr.split_at_mut(n);
-            let (e, f) = rr.split_at_mut(1);
-            items.push((bounds[p], a, c, &mut e[0]));
-            (tr, gr, rr) = (b, d, f);
-        }
-        par::each(items, |_, (first, a, c, r)| *r = Some(part(mesh, src, &cls.key, first, a, c)));
+    if parts > 1 {
+        owners(mesh, &cls.key, &bounds, &mut scratch.own)?;
     }
+    let own = (parts > 1).then_some(&scratch.own[..]);
+    let state = &mut scratch.state;
+    state.clear();
+    state.resize_with(nv, KeyState::default);
+    let refd = &mut scratch.refd;
+    if welded {
+        refd.truncate(nv);
+        par::chunks_mut(refd, VERTICES_PER_ITEM, |_, c| c.iter().for_each(|r| r.store(0, Relaxed)));
+        refd.resize_with(nv, || AtomicU8::new(0));
+    }
+    let refd = welded.then_some(&refd[..]);
+    let states = States(state.as_mut_ptr());
+    let results = par::map(parts, |p| part(mesh, src, cls, bounds[p], bounds[p + 1], p as u8, own, states, refd));
     let mut summary = Summary::default();
-    let mut counts = Vec::with_capacity(parts);
+    let mut shared = Vec::with_capacity(parts);
     for r in results {
-        let (s, c) = r.expect("every part ran")?;
+        let (s, sh) = r?;
         summary = merge(summary, s);
-        counts.push(c);
+        shared.push(sh);
     }
-    // Stage 2.
-    let vertex = |t: usize| match mesh.indices {
-        Some(ix) => ix[t].map(|i| i as usize),
-        None => [3 * t, 3 * t + 1, 3 * t + 2],
-    };
-    let adj = adjacency::corners(&bounds, counts, vertex);
-    // Stage 3.
-    // Each corner's output vertex within its input vertex, later the output index.
-    let lab: Vec<[AtomicU32; 3]> = par::map(t, |_| Default::default());
-    let count = atomics(nv);
-    let src_at = atomics(nv);
-    let items = nv.div_ceil(KEYS_PER_ITEM);
-    let keys_out: Vec<KeysOut<S>> = par::map(items, |i| {
-        let mut out = KeysOut::default();
-        let mut g = Gather::default();
-        let end = nv.min((i + 1) * KEYS_PER_ITEM);
-        let mut k = i * KEYS_PER_ITEM;
-        while k < end {
-            let next = end.min(k + KEY_BATCH);
-            g.load(k..next, cls, &adj, &tris, &groups);
-            for span in 0..g.spans.len() {
-                g.key(span, cls, &mut out, &lab, &count, &src_at);
-            }
-            k = next;
-        }
-        out
-    });
-    drop(tris);
-    drop(groups);
-    // Stage 4: numbering in input-vertex order.
-    let mut base = vec![0u32; nv + 1];
-    for v in 0..nv {
-        base[v + 1] = base[v] + count[v].load(Relaxed);
+    // The corners of shared keys, part after part: slot order.
+    for (tr, g, k) in shared.into_iter().flatten() {
+        let key = tr.keys[k as usize];
+        state[key as usize].add(&tr, g, k as usize, key);
     }
-    let n_out = base[nv] as usize;
-    let mut out = VertexFrames::<S> {
-        dpds: vec![[zero(); 3]; n_out],
-        dpdt: vec![[zero(); 3]; n_out],
-        normal: vec![[zero(); 3]; n_out],
-        normal_scale: vec![zero(); n_out],
-        sign: vec![0; n_out],
-        status: vec![VertexStatus::OK; n_out],
-        remap: vec![0; n_out],
-        indices: Vec::new(),
-    };
+    // Stage 2: what each key is.
+    let class = &mut scratch.class;
+    fit(class, nv, NO_CORNERS);
+    let complex = AtomicUsize::new(0);
     {
+        let mut items = Vec::with_capacity(nv.div_ceil(VERTICES_PER_ITEM));
+        let (mut sr, mut cr) = (&mut state[..], &mut class[..]);
+        while !sr.is_empty() {
+            let n = VERTICES_PER_ITEM.min(sr.len());
+            let (a, b) = sr.split_at_mut(n);
+            let (c, d) = cr.split_at_mut(n);
+            items.push((a, c));
+            (sr, cr) = (b, d);
+        }
+        par::each(items, |_, (st, cl)| {
+            let mut n = 0;
+            for (s, c) in st.iter_mut().zip(cl.iter_mut()) {
+                if exact_only && s.flags != 0 {
+                    s.flags |= COMPLEX;
+                }
+                *c = if s.settle() {
+                    n += 1;
+                    EXACT
+                } else if s.flags & SEEN != 0 {
+                    ONE_FAN
+                } else {
+                    NO_CORNERS
+                };
+            }
+            complex.fetch_add(n, Relaxed);
+        });
+    }
+    let state = &scratch.state[..];
+    let class = &scratch.class[..];
+    // Stage 3.
+    let exact = if complex.into_inner() > 0 { exact(mesh, cls, src, class)? } else { Exact::default() };
+    let is_complex = |v: usize| class[cls.key[v] as usize] == EXACT;
+    // Stage 4: numbering in input-vertex order.
+    let base = &mut scratch.base;
+    fit(base, nv + 1, 0);
+    base[0] = 0;
+    for v in 0..nv {
+        let c = if is_complex(v) {
+            exact.count[v]
+        } else if let Some(r) = refd {
+            r[v].load(Relaxed) as u32
+        } else {
+            (class[v] == ONE_FAN) as u32
+        };
+        base[v + 1] = base[v] + c;
+    }
+    let base = &scratch.base[..];
+    let n_out = base[nv] as usize;
+    fit(&mut out.dpds, n_out, [zero(); 3]);
+    fit(&mut out.dpdt, n_out, [zero(); 3]);
+    fit(&mut out.normal, n_out, [zero(); 3]);
+    fit(&mut out.normal_scale, n_out, zero());
+    fit(&mut out.sign, n_out, 0);
+    fit(&mut out.status, n_out, VertexStatus::OK);
+    fit(&mut out.remap, n_out, 0);
+    {
+        let items = nv.div_ceil(VERTICES_PER_ITEM);
         let mut pieces = Vec::with_capacity(items);
         let mut rest = Piece { dpds: &mut out.dpds, dpdt: &mut out.dpdt, normal: &mut out.normal, ba: &mut out.normal_scale, sign: &mut out.sign, status: &mut out.status, remap: &mut out.remap };
         for i in 0..items {
-            let (v0, v1) = (i * KEYS_PER_ITEM, nv.min((i + 1) * KEYS_PER_ITEM));
+            let (v0, v1) = (i * VERTICES_PER_ITEM, nv.min((i + 1) * VERTICES_PER_ITEM));
             let (a, b) = rest.split((base[v1] - base[v0]) as usize);
             pieces.push((v0..v1, a));
             rest = b;
         }
         par::each(pieces, |_, (vs, p)| {
             let mut o = 0;
+            let mut put = |r: &FanOut<S>, st: u8, v: usize| {
+                p.dpds[o] = r.dpds;
+                p.dpdt[o] = r.dpdt;
+                p.normal[o] = r.n;
+                p.ba[o] = r.ba;
+                p.sign[o] = if r.group == 1 { -1 } else { 1 };
+                p.status[o] = VertexStatus(st);
+                p.remap[o] = v as u32;
+                o += 1;
+            };
             for v in vs {
-                let k = cls.key[v] as usize;
-                let ko = &keys_out[k / KEYS_PER_ITEM];
-                let s = src_at[v].load(Relaxed) as usize;
-                for &(f, st) in &ko.outs[s..s + count[v].load(Relaxed) as usize] {
-                    let r = &ko.fans[f as usize];
-                    p.dpds[o] = r.dpds;
-                    p.dpdt[o] = r.dpdt;
-                    p.normal[o] = r.n;
-                    p.ba[o] = r.ba;
-                    p.sign[o] = if r.group == 1 { -1 } else { 1 };
-                    p.status[o] = VertexStatus(st);
-                    p.remap[o] = v as u32;
-                    o += 1;
+                if base[v + 1] == base[v] {
+                    continue;
+                }
+                if is_complex(v) {
+                    let s = exact.src[v] as usize;
+                    for &(f, st) in &exact.outs[s..s + exact.count[v] as usize] {
+                        put(&exact.fans[f as usize], st, v);
+                    }
+                } else {
+                    let k = &state[cls.key[v] as usize];
+                    put(&k.acc.finish(k.group()), 0, v);
                 }
             }
         });
     }
-    let mut lab = lab;
-    par::chunks_mut(&mut lab, CHUNK, |t0, chunk| {
+    // Stage 5: the index list over the output vertices.
+    fit(&mut out.indices, t, [0; 3]);
+    let ex = &exact;
+    par::chunks_mut(&mut out.indices, CHUNK, |t0, chunk| {
+        let mut at = ex.slots.partition_point(|&s| (s as usize) < 3 * t0);
         for (i, o) in chunk.iter_mut().enumerate() {
-            let vs = vertex(t0 + i);
+            let vs = vertex_of(mesh, t0 + i);
             for k in 0..3 {
-                *o[k].get_mut() += base[vs[k]];
+                let mut lab = 0;
+                if at < ex.slots.len() && ex.slots[at] as usize == 3 * (t0 + i) + k {
+                    lab = ex.lab[at];
+                    at += 1;
+                }
+                o[k] = base[vs[k]] + lab;
             }
         }
     });
-    // The same memory, as plain integers (an in-place collect).
-    out.indices = lab.into_iter().map(|o| o.map(AtomicU32::into_inner)).collect();
-    Ok((out, summary))
+    Ok(summary)
+}
+
+/// Stage 3: the keys marked [`COMPLEX`], by the exact path.
+fn exact<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>, class: &[u8]) -> Result<Exact<S>, BatchError> {
+    let t = mesh.triangle_count()?;
+    let nv = mesh.positions.len();
+    let is_complex = |v: usize| class[cls.key[v] as usize] == EXACT;
+    // Their corners, in slot order: (slot, vertex).
+    let lists = par::map(t.div_ceil(CHUNK), |c| {
+        let mut l = Vec::new();
+        for tt in c * CHUNK..t.min((c + 1) * CHUNK) {
+            for (k, v) in vertex_of(mesh, tt).into_iter().enumerate() {
+                if is_complex(v) {
+                    l.push(((3 * tt + k) as u32, v as u32));
+                }
+            }
+        }
+        l
+    });
+    let corners: Vec<(u32, u32)> = lists.concat();
+    // Their triangles' records, computed again.
+    let mut tri_of = Vec::new();
+    let mut rec = Vec::with_capacity(corners.len());
+    for &(s, _) in &corners {
+        if tri_of.last() != Some(&(s / 3)) {
+            tri_of.push(s / 3);
+        }
+        rec.push(tri_of.len() as u32 - 1);
+    }
+    let sub_ix: Vec<[u32; 3]> = tri_of.iter().map(|&tt| vertex_of(mesh, tt as usize).map(|v| v as u32)).collect();
+    let sub = MeshView { positions: mesh.positions, uvs: mesh.uvs, indices: Some(&sub_ix) };
+    let (sub_f, sub_s): (Vec<_>, Vec<_>) = match src {
+        Source::Frames(f, s) => tri_of.iter().map(|&tt| (f[tt as usize], s[tt as usize])).unzip(),
+        Source::Compute(_) => (Vec::new(), Vec::new()),
+    };
+    let sub_src = match src {
+        Source::Frames(..) => Source::Frames(&sub_f, &sub_s),
+        Source::Compute(o) => Source::Compute(o),
+    };
+    let n = tri_of.len();
+    let recs = par::map(n.div_ceil(CHUNK), |c| -> Result<(Vec<Tri<S>>, Vec<u8>), BatchError> {
+        let mut ch = Chunk::default();
+        let m = CHUNK.min(n - c * CHUNK);
+        ch.load(&sub, &sub_src, &cls.key, c * CHUNK, m)?;
+        ch.tris.truncate(m);
+        ch.groups.truncate(m);
+        Ok((ch.tris, ch.groups))
+    });
+    let (mut tris, mut groups) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    for r in recs {
+        let (a, b) = r?;
+        tris.extend(a);
+        groups.extend(b);
+    }
+    // The corners by key (a stable sort: slot order within a key).
+    let mut entries: Vec<Entry> = corners.iter().zip(&rec).enumerate().map(|(at, (&(slot, v), &r))| Entry { key: cls.key[v as usize], slot, v, rec: r, at: at as u32 }).collect();
+    entries.sort_by_key(|e| e.key);
+    // Work items of whole keys.
+    let mut items = Vec::new();
+    let mut i = 0;
+    while i < entries.len() {
+        let mut j = (i + CORNERS_PER_ITEM).min(entries.len());
+        while j < entries.len() && entries[j].key == entries[j - 1].key {
+            j += 1;
+        }
+        items.push(i..j);
+        i = j;
+    }
+    let lab: Vec<AtomicU32> = (0..corners.len()).map(|_| AtomicU32::new(0)).collect();
+    let outs: Vec<KeysOut<S>> = par::map_owned(items, |_, range| {
+        let mut g = Gather::default();
+        let mut o = KeysOut::default();
+        let es = &entries[range];
+        let mut a = 0;
+        while a < es.len() {
+            let mut b = a + 1;
+            while b < es.len() && es[b].key == es[a].key {
+                b += 1;
+            }
+            g.key(&es[a..b], &tris, &groups, cls, &mut o, &lab);
+            a = b;
+        }
+        o
+    });
+    let mut ex = Exact { count: vec![0; nv], src: vec![0; nv], ..Default::default() };
+    for o in outs {
+        let (f0, s0) = (ex.fans.len() as u32, ex.outs.len() as u32);
+        ex.fans.extend(o.fans);
+        ex.outs.extend(o.outs.into_iter().map(|(f, st)| (f + f0, st)));
+        for (v, c, s) in o.verts {
+            ex.count[v as usize] = c;
+            ex.src[v as usize] = s + s0;
+        }
+    }
+    ex.slots = corners.iter().map(|c| c.0).collect();
+    ex.lab = lab.into_iter().map(AtomicU32::into_inner).collect();
+    Ok(ex)
 }
 
 /// Mutable pieces of the output arrays, split by vertex range.
@@ -419,237 +734,4 @@ impl<'a, S> Piece<'a, S> {
             Piece { dpds: b0, dpdt: b1, normal: b2, ba: b3, sign: b4, status: b5, remap: b6 },
         )
     }
-}
-
-/// Running sums of one fan.
-#[derive(Clone, Copy, Default)]
-struct Acc<S> {
-    w: S,
-    dpds: [S; 3],
-    dpdt: [S; 3],
-    n: [S; 3],
-    ba: S,
-}
-
-/// Keys whose corners are read together: the records of a few keys'
-/// corners are copied in one burst of independent loads (which the CPU
-/// overlaps), then each key works from the copies.
-const KEY_BATCH: usize = 16;
-
-/// Stage 3's buffers, reused from key to key.
-#[derive(Default)]
-struct Gather<S> {
-    /// (key, first, end) into `gathered`, `recs` and `grp`, per key loaded.
-    spans: Vec<(u32, usize, usize)>,
-    /// (slot, input vertex) of every corner of the keys loaded.
-    gathered: Vec<(u32, u32)>,
-    recs: Vec<Tri<S>>,
-    grp: Vec<u8>,
-    corners: Vec<Corner>,
-    slot: Vec<u32>,
-    vert: Vec<u32>,
-    parent: Vec<u32>,
-    acc: Vec<Acc<S>>,
-    fan_at: Vec<u32>,
-    by_vertex: Vec<u32>,
-    here: Vec<(u8, u32, bool)>,
-    scratch: fan::Scratch,
-}
-
-impl<S: Real> Gather<S> {
-    /// The corners of keys `keys` (those that are keys), and copies of
-    /// their triangles' records.
-    fn load(&mut self, keys: core::ops::Range<usize>, cls: &Classes, adj: &Corners, tris: &[Tri<S>], groups: &[u8]) {
-        self.spans.clear();
-        self.gathered.clear();
-        for k in keys {
-            if cls.key[k] != k as u32 {
-                continue;
-            }
-            let first = self.gathered.len();
-            let members = cls.of(k as u32);
-            for &v in members {
-                self.gathered.extend(adj.of(v).map(|s| (s, v)));
-            }
-            if members.len() > 1 {
-                self.gathered[first..].sort_unstable();
-            }
-            self.spans.push((k as u32, first, self.gathered.len()));
-        }
-        self.recs.clear();
-        self.grp.clear();
-        for &(s, _) in &self.gathered {
-            let t = (s / 3) as usize;
-            self.recs.push(tris[t]);
-            self.grp.push(groups[t]);
-        }
-    }
-
-    /// The fans of the `span`-th key loaded, and the output vertices of
-    /// every input vertex pooled under it.
-    fn key(&mut self, span: usize, cls: &Classes, out: &mut KeysOut<S>, lab: &[[AtomicU32; 3]], count: &[AtomicU32], src_at: &[AtomicU32]) {
-        let (k, first, end) = self.spans[span];
-        let members = cls.of(k);
-        let (recs, grp) = (&self.recs[first..end], &self.grp[first..end]);
-        self.corners.clear();
-        self.slot.clear();
-        self.vert.clear();
-        for (i, &(s, v)) in self.gathered[first..end].iter().enumerate() {
-            self.corners.push(Corner { tri: s / 3, keys: recs[i].keys, pos: (s % 3) as u8, usable: grp[i] != DEGENERATE });
-            self.slot.push(s);
-            self.vert.push(v);
-        }
-        let m = self.corners.len();
-        if m == 0 {
-            return;
-        }
-        let cs = &self.corners;
-        let joinable = |i: usize, j: usize| {
-            let (na, nb) = (recs[i].n, recs[j].n);
-            let cos = na[0].to_f64() * nb[0].to_f64() + na[1].to_f64() * nb[1].to_f64() + na[2].to_f64() * nb[2].to_f64();
-            grp[i] == grp[j] && !cos.is_nan() && cos >= HARD_EDGE_COSINE
-        };
-        fan::fans(cs, k, joinable, &mut self.parent, &mut self.scratch);
-        // Accumulate each fan in slot order; the degenerate corners into the
-        // key's fallback (the plain mean of their fallback matrices).
-        self.acc.clear();
-        self.acc.resize(m, Acc::default());
-        let mut fb_count = 0usize;
-        let mut fb = [[zero::<S>(); 3]; 3];
-        for i in 0..m {
-            let c = &self.corners[i];
-            let tr = &recs[i];
-            if !c.usable {
-                fb_count += 1;
-                let one = S::from_f64(1.0);
-                add_to(&mut fb[0], tr.dpds, one);
-                add_to(&mut fb[1], tr.dpdt, one);
-                add_to(&mut fb[2], tr.n, one);
-                continue;
-            }
-            let w = tr.angle[c.pos as usize];
-            let a = &mut self.acc[self.parent[i] as usize];
-            a.w = a.w + w;
-            add_to(&mut a.dpds, tr.dpds, w);
-            add_to(&mut a.dpdt, tr.dpdt, w);
-            add_to(&mut a.n, tr.n, w);
-            a.ba = a.ba + w * tr.ba;
-        }
-        // Finished fans, numbered in root (slot) order.
-        self.fan_at.clear();
-        self.fan_at.resize(m, NONE);
-        let mut best = NONE;
-        for i in 0..m {
-            if self.corners[i].usable && self.parent[i] == i as u32 {
-                let a = self.acc[i];
-                let inv = S::from_f64(1.0) / a.w;
-                let n = unit(a.n).or_else(|| unit(cross(a.dpds, a.dpdt))).unwrap_or([zero(), zero(), S::from_f64(1.0)]);
-                let f = out.fans.len() as u32;
-                self.fan_at[i] = f;
-                out.fans.push(FanOut { dpds: scale(a.dpds, inv), dpdt: scale(a.dpdt, inv), n, ba: a.ba * inv, w: a.w, group: grp[i] });
-                if best == NONE || heavier(&out.fans, f, best) {
-                    best = f;
-                }
-            }
-        }
-        let mut fallback = NONE;
-        // Output vertices, member by member.
-        self.by_vertex.clear();
-        self.by_vertex.extend(0..m as u32);
-        if members.len() > 1 {
-            let vert = &self.vert;
-            self.by_vertex.sort_by_key(|&i| (vert[i as usize], i));
-        }
-        let mut i = 0;
-        while i < m {
-            let v = self.vert[self.by_vertex[i] as usize];
-            let mut j = i;
-            while j < m && self.vert[self.by_vertex[j] as usize] == v {
-                j += 1;
-            }
-            let cs = &self.by_vertex[i..j];
-            // This vertex's own heaviest fan (for its degenerate corners).
-            let mut own = NONE;
-            for &c in cs {
-                let c = c as usize;
-                if self.corners[c].usable {
-                    let f = self.fan_at[self.parent[c] as usize];
-                    if own == NONE || heavier(&out.fans, f, own) {
-                        own = f;
-                    }
-                }
-            }
-            self.here.clear();
-            for &c in cs {
-                let c = c as usize;
-                let (f, borrowed) = if self.corners[c].usable {
-                    (self.fan_at[self.parent[c] as usize], false)
-                } else if own != NONE {
-                    (own, true)
-                } else if best != NONE {
-                    (best, true)
-                } else {
-                    if fallback == NONE {
-                        fallback = out.fans.len() as u32;
-                        out.fans.push(fallback_out(fb, fb_count));
-                    }
-                    (fallback, true)
-                };
-                match self.here.iter_mut().find(|e| e.1 == f) {
-                    Some(e) => e.2 |= borrowed,
-                    None => self.here.push((out.fans[f as usize].group, f, borrowed)),
-                }
-            }
-            self.here.sort_unstable_by_key(|e| (e.0, e.1));
-            count[v as usize].store(self.here.len() as u32, Relaxed);
-            src_at[v as usize].store(out.outs.len() as u32, Relaxed);
-            let split = if self.here.len() > 1 { VertexStatus::SPLIT.0 } else { 0 };
-            for &(g, f, b) in &self.here {
-                let st = split
-                    | if g == 2 {
-                        VertexStatus::FALLBACK.0
-                    } else if b {
-                        VertexStatus::BORROWED.0
-                    } else {
-                        0
-                    };
-                out.outs.push((f, st));
-            }
-            for &c in cs {
-                let c = c as usize;
-                let f = if self.corners[c].usable {
-                    self.fan_at[self.parent[c] as usize]
-                } else if own != NONE {
-                    own
-                } else if best != NONE {
-                    best
-                } else {
-                    fallback
-                };
-                let at = self.here.iter().position(|e| e.1 == f).unwrap_or(0);
-                let s = self.slot[c] as usize;
-                lab[s / 3][s % 3].store(at as u32, Relaxed);
-            }
-            i = j;
-        }
-    }
-}
-
-/// Whether fan `a` outweighs fan `b` (ties: the earlier fan).
-fn heavier<S: Real>(fans: &[FanOut<S>], a: u32, b: u32) -> bool {
-    let (wa, wb) = (fans[a as usize].w, fans[b as usize].w);
-    wa > wb || (wa == wb && a < b)
-}
-
-/// A key all of whose triangles are degenerate: the mean of their fallback
-/// matrices, `b/a = 1`, sign `+1` (the identity when it has no normal).
-fn fallback_out<S: Real>(rows: [[S; 3]; 3], count: usize) -> FanOut<S> {
-    let inv = S::from_f64(1.0 / count.max(1) as f64);
-    let r = rows.map(|row| scale(row, inv));
-    let one = S::from_f64(1.0);
-    let (dpds, dpdt, n) = match unit(r[2]) {
-        Some(n) => (r[0], r[1], n),
-        None => ([one, zero(), zero()], [zero(), one, zero()], [zero(), zero(), one]),
-    };
-    FanOut { dpds, dpdt, n, ba: one, w: zero(), group: 2 }
 }

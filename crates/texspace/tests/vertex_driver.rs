@@ -5,7 +5,7 @@
 //! hand-derived means, and `f32` accumulation within its stated bound of
 //! the `f64` sums.
 
-use texspace::vertex::{self, Pooling, VertexFrames, VertexStatus};
+use texspace::vertex::{self, Pooling, VertexFrames, VertexScratch, VertexStatus};
 use texspace::{batch, BatchOptions, FrameOptions, MeshView, NormalScale, Status};
 
 const EPS: f64 = f32::EPSILON as f64 / 2.0; // 2⁻²⁴, the unit round-off
@@ -105,6 +105,73 @@ fn any_thread_count_and_chunk_boundary_gives_the_same_bits() {
             assert_eq!(sum.degenerate(), st.iter().filter(|s| !s.is_ok()).count());
             assert_bits(&fused, &two_step, &format!("{} triangles, {threads:?} threads", ix.len()));
         }
+    }
+}
+
+/// The triangles of `ix` in a scrambled order (a fixed permutation), so
+/// that a vertex's corners come from far-apart parts and out of fan order.
+fn shuffled(ix: &[[u32; 3]]) -> Vec<[u32; 3]> {
+    let mut out = ix.to_vec();
+    let mut h = 0x9e37_79b9_7f4a_7c15u64;
+    for i in (1..out.len()).rev() {
+        h ^= h << 13;
+        h ^= h >> 7;
+        h ^= h << 17;
+        out.swap(i, (h % (i as u64 + 1)) as usize);
+    }
+    out
+}
+
+/// The fast path (one running state per key, for keys proven to be one
+/// fan) against the exact fan path for every key: the same bits, on
+/// spheres with and without a mirror line and degenerate triangles, in
+/// mesh order and scrambled, indexed and as a welded soup, with a crease
+/// folded in (hard edges), on every thread count.
+#[test]
+fn fast_path_equals_the_exact_fan_path_bit_for_bit() {
+    let mut meshes = Vec::new();
+    for (s, mirror, bad) in [(24usize, false, 0usize), (33, true, 0), (46, true, 7), (70, false, 13)] {
+        let (p, c, ix) = sphere(s, mirror, bad);
+        meshes.push((format!("sphere {s} mirror {mirror} bad {bad}"), p.clone(), c.clone(), ix.clone()));
+        meshes.push((format!("sphere {s} scrambled"), p, c, shuffled(&ix)));
+    }
+    // A crease: the upper cap pushed through the middle, so that its
+    // triangles fold back against their neighbours (normals > 90° apart).
+    let (mut p, c, ix) = sphere(30, false, 0);
+    for q in p.iter_mut() {
+        if q[2] > 0.3 {
+            q[2] = 0.6 - q[2] * 2.5;
+        }
+    }
+    meshes.push(("folded sphere".into(), p, c, ix));
+    for (what, p, c, ix) in &meshes {
+        let mesh = MeshView { positions: p, uvs: c, indices: Some(ix) };
+        // Welded ids: the first vertex with the same position bits.
+        let mut first = std::collections::HashMap::new();
+        let ids: Vec<u32> = p.iter().enumerate().map(|(i, q)| *first.entry(q.map(f32::to_bits)).or_insert(i as u32)).collect();
+        for pooling in [Pooling::default(), Pooling { position_ids: Some(&ids), normals: None }] {
+            let (want, want_sum) = vertex::vertex_frames_by_fans(&mesh, &pooling, &opts(Some(1))).unwrap();
+            for threads in [Some(1), Some(2), Some(3), None] {
+                let (got, sum) = vertex::vertex_frames_with(&mesh, &pooling, &opts(threads)).unwrap();
+                assert_eq!(sum, want_sum, "{what}");
+                assert_bits(&got, &want, &format!("{what}, welded {}, {threads:?} threads", pooling.position_ids.is_some()));
+            }
+        }
+    }
+}
+
+/// One scratch and one output reused across meshes of different sizes
+/// (larger, smaller, larger again) give what fresh calls give.
+#[test]
+fn reused_scratch_and_output_give_the_fresh_result() {
+    let (mut out, mut scratch) = (VertexFrames::default(), VertexScratch::default());
+    for (s, mirror, bad) in [(50usize, true, 7usize), (12, false, 0), (40, true, 0), (50, false, 3)] {
+        let (p, c, ix) = sphere(s, mirror, bad);
+        let mesh = MeshView { positions: &p, uvs: &c, indices: Some(&ix) };
+        let (fresh, fs) = vertex::vertex_frames(&mesh, None, &opts(None)).unwrap();
+        let sum = vertex::vertex_frames_into(&mesh, &Pooling::default(), &opts(None), &mut out, &mut scratch).unwrap();
+        assert_eq!(sum, fs);
+        assert_bits(&out, &fresh, &format!("sphere {s} into reused buffers"));
     }
 }
 
