@@ -229,3 +229,34 @@ fn f32_sums_within_bound_and_thread_counts_agree_on_every_real_mesh() {
         eprintln!("SKIP: no readable textured mesh");
     }
 }
+
+/// The per-vertex driver's fast path (keys proven one fan as the triangles
+/// go) against the exact fan path for every key, on every real mesh, welded
+/// as the readers weld it and not, on 1 and 3 threads: the same bits.
+#[test]
+fn fast_path_equals_the_exact_fan_path_on_every_real_mesh() {
+    let Some(dir) = shared_meshes() else { return };
+    let mut files = Vec::new();
+    mesh_files(&dir, &mut files);
+    let mut checked = 0;
+    for path in &files {
+        let name = path.strip_prefix(&dir).unwrap().display().to_string();
+        let Ok(mesh) = read_mesh(path, &ReadOptions::default()) else { continue };
+        if mesh.triangle_count() == 0 || mesh.uvs.len() != mesh.positions.len() {
+            continue;
+        }
+        let view = MeshView { positions: &mesh.positions, uvs: &mesh.uvs, indices: Some(&mesh.indices) };
+        let welded = Pooling { position_ids: Some(&mesh.position_ids[..]), normals: mesh.normals.as_deref() };
+        for pooling in [Pooling::default(), welded] {
+            let (want, _) = vertex::vertex_frames_by_fans(&view, &pooling, &BatchOptions { threads: Some(1), ..Default::default() }).unwrap();
+            let bits = |v: &vertex::VertexFrames<f32>| -> Vec<u32> { (0..v.len()).flat_map(|k| v.matrix(k)).flatten().map(f32::to_bits).collect() };
+            for threads in [1, 3] {
+                let (got, _) = vertex::vertex_frames_with(&view, &pooling, &BatchOptions { threads: Some(threads), ..Default::default() }).unwrap();
+                assert!(got == want && bits(&got) == bits(&want), "{name}: fast path differs from the exact path ({threads} threads, welded {})", pooling.position_ids.is_some());
+            }
+        }
+        checked += 1;
+    }
+    assert!(checked >= 5, "only {checked} meshes checked");
+    eprintln!("fast path = exact path on {checked} real meshes");
+}

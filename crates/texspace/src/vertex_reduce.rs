@@ -206,12 +206,17 @@ fn angle<S: Real>(e1: [S; 3], e2: [S; 3]) -> S {
 
 /// The corner angles (in positional space) of triangles `0..n` from their
 /// corner positions, `p[corner][axis][triangle]`: one plane per coordinate,
-/// so that the loop runs on vector lanes.
+/// each sliced to `n` first so that the loop has no bounds checks and runs
+/// on vector lanes.
 fn corner_angles<S: Real>(p: &[[Vec<S>; 3]; 3], out: &mut [[S; 3]]) {
-    for (i, o) in out.iter_mut().enumerate() {
-        let q = |k: usize| [p[k][0][i], p[k][1][i], p[k][2][i]];
-        let (a, b, c) = (q(0), q(1), q(2));
-        *o = [angle(sub(b, a), sub(c, a)), angle(sub(c, b), sub(a, b)), angle(sub(a, c), sub(b, c))];
+    let n = out.len();
+    let pl = |k: usize, a: usize| &p[k][a][..n];
+    let (ax, ay, az) = (pl(0, 0), pl(0, 1), pl(0, 2));
+    let (bx, by, bz) = (pl(1, 0), pl(1, 1), pl(1, 2));
+    let (cx, cy, cz) = (pl(2, 0), pl(2, 1), pl(2, 2));
+    for i in 0..n {
+        let (a, b, c) = ([ax[i], ay[i], az[i]], [bx[i], by[i], bz[i]], [cx[i], cy[i], cz[i]]);
+        out[i] = [angle(sub(b, a), sub(c, a)), angle(sub(c, b), sub(a, b)), angle(sub(a, c), sub(b, c))];
     }
 }
 
@@ -225,12 +230,14 @@ fn reduce<S: Real>(mesh: &MeshView<S>, ix: [usize; 3], key: &[u32], m: &[[S; 3];
     let d0 = [c[1][0] - c[0][0], c[1][1] - c[0][1]];
     let d1 = [c[2][0] - c[1][0], c[2][1] - c[1][1]];
     let group = ((d0[0] * d1[1] - d1[0] * d0[1]) < zero()) as u8;
-    let n = unit(m[2]).unwrap_or([zero(); 3]);
+    // |(b/a)·n̂| = b/a, and n̂ (as `unit` gives it).
+    let ba = dot(m[2], m[2]).sqrt();
+    let n = if ba > S::from_f64(1e-300) && ba.to_f64().is_finite() { scale(m[2], S::from_f64(1.0) / ba) } else { [zero(); 3] };
     let tri = Tri {
         dpds: m[0],
         dpdt: m[1],
         n,
-        ba: dot(m[2], m[2]).sqrt(),
+        ba,
         angle: [zero(); 3],
         keys,
         q: n.map(|x| (x.to_f64() * 127.0) as i32 as i8),
