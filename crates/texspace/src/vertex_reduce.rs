@@ -604,6 +604,13 @@ fn run_here<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>, out: &m
     let ex = &exact;
     par::chunks_mut(&mut out.indices, CHUNK, |t0, chunk| {
         let mut at = ex.slots.partition_point(|&s| (s as usize) < 3 * t0);
+        if ex.slots.get(at).is_none_or(|&s| s as usize >= 3 * (t0 + chunk.len())) {
+            // No corner of this chunk went through the exact path.
+            for (i, o) in chunk.iter_mut().enumerate() {
+                *o = vertex_of(mesh, t0 + i).map(|v| base[v]);
+            }
+            return;
+        }
         for (i, o) in chunk.iter_mut().enumerate() {
             let vs = vertex_of(mesh, t0 + i);
             for k in 0..3 {
