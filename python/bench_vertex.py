@@ -3,7 +3,8 @@
     python python/bench_vertex.py [--triangles 4000000] [--repeats 5] [--threads N]
 
 An indexed float32 UV sphere (``s`` stacks × ``2s`` segments, seam vertices
-duplicated, radius jittered ±1 %), as ``texspace bench`` builds it. Each
+duplicated, radius jittered by ±5 % of the stack spacing), as ``texspace bench``
+builds it. Each
 repeat calls ``vertex_frames`` (re-indexed output: frames, remap, indices,
 signs, status) and ``frames`` (a fresh ``(T, 3, 3)`` array, as a Python
 caller gets it) one after the other, so both see the same machine load; the
@@ -32,7 +33,7 @@ def sphere(target: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     seg = 2 * s
     i, j = np.meshgrid(np.arange(s + 1), np.arange(seg + 1), indexing="ij")
     th, ph = np.pi * i / s, 2 * np.pi * j / seg
-    r = 1 + 0.02 * (np.random.default_rng(1999).random(th.shape) - 0.5)
+    r = 1 + 0.1 * (np.pi / s) * (np.random.default_rng(1999).random(th.shape) - 0.5)
     p = np.stack([r * np.sin(th) * np.cos(ph), r * np.sin(th) * np.sin(ph), r * np.cos(th)], -1).reshape(-1, 3)
     c = np.stack([j / seg, 1 - i / s], -1).reshape(-1, 2)
     w = seg + 1
