@@ -25,6 +25,16 @@ pub(crate) struct Classes {
 }
 
 impl Classes {
+    /// The pooling key of vertex `v` (without a load when nothing is welded).
+    #[inline(always)]
+    pub fn key_of(&self, v: usize) -> u32 {
+        if self.members.is_none() {
+            v as u32
+        } else {
+            self.key[v]
+        }
+    }
+
     /// The vertices pooled under key `k` (`k` itself when nothing is welded).
     pub fn of(&self, k: u32) -> &[u32] {
         match &self.members {

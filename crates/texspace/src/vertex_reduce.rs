@@ -221,8 +221,8 @@ fn corner_angles<S: Real>(p: &[[Vec<S>; 3]; 3], out: &mut [[S; 3]]) {
 }
 
 /// One triangle reduced to what the gather needs, and its sign group.
-fn reduce<S: Real>(mesh: &MeshView<S>, ix: [usize; 3], key: &[u32], m: &[[S; 3]; 3], st: Status) -> (Tri<S>, u8) {
-    let keys = ix.map(|v| key[v]);
+fn reduce<S: Real>(mesh: &MeshView<S>, ix: [usize; 3], cls: &Classes, m: &[[S; 3]; 3], st: Status) -> (Tri<S>, u8) {
+    let keys = ix.map(|v| cls.key_of(v));
     if !st.is_ok() {
         return (Tri { dpds: m[0], dpdt: m[1], n: m[2], keys, ..Default::default() }, DEGENERATE);
     }
@@ -260,7 +260,7 @@ struct Chunk<S> {
 impl<S: Real> Chunk<S> {
     /// The records and sign groups of triangles `t0 .. t0 + n` (`n ≤ CHUNK`)
     /// of `mesh`, and the kernel's summary of them.
-    fn load(&mut self, mesh: &MeshView<S>, src: &Source<S>, key: &[u32], t0: usize, n: usize) -> Result<Summary, BatchError> {
+    fn load(&mut self, mesh: &MeshView<S>, src: &Source<S>, cls: &Classes, t0: usize, n: usize) -> Result<Summary, BatchError> {
         let nv = mesh.positions.len();
         let mut sum = Summary::default();
         let (ms, ss): (&[[[S; 3]; 3]], &[Status]) = match src {
@@ -286,7 +286,7 @@ impl<S: Real> Chunk<S> {
                     self.pos[k][a][i] = mesh.positions[v][a];
                 }
             }
-            (self.tris[i], self.groups[i]) = reduce(mesh, ix, key, &ms[i], ss[i]);
+            (self.tris[i], self.groups[i]) = reduce(mesh, ix, cls, &ms[i], ss[i]);
         }
         corner_angles(&self.pos, &mut self.angles[..n]);
         for (t, a) in self.tris[..n].iter_mut().zip(&self.angles) {
@@ -350,7 +350,7 @@ fn fit<T: Clone>(v: &mut Vec<T>, n: usize, x: T) {
 
 /// The owner of every key: the part all of its corners lie in, or
 /// [`SHARED`]; also checks every index.
-fn owners<S: Real>(mesh: &MeshView<S>, key: &[u32], bounds: &[usize], own: &mut Vec<AtomicU8>) -> Result<(), BatchError> {
+fn owners<S: Real>(mesh: &MeshView<S>, cls: &Classes, bounds: &[usize], own: &mut Vec<AtomicU8>) -> Result<(), BatchError> {
     let nv = mesh.positions.len();
     own.truncate(nv);
     for o in own.iter_mut() {
@@ -362,7 +362,7 @@ fn owners<S: Real>(mesh: &MeshView<S>, key: &[u32], bounds: &[usize], own: &mut 
         let p = p as u8;
         for t in bounds[p as usize]..bounds[p as usize + 1] {
             for v in corner_indices(mesh, t, nv)? {
-                let o = &own[key[v] as usize];
+                let o = &own[cls.key_of(v) as usize];
                 let now = o.load(Relaxed);
                 if now == p || now == SHARED {
                     continue;
@@ -390,7 +390,7 @@ fn part<S: Real>(mesh: &MeshView<S>, src: &Source<S>, cls: &Classes, first: usiz
     let mut t0 = first;
     while t0 < end {
         let n = CHUNK.min(end - t0);
-        sum = merge(sum, ch.load(mesh, src, &cls.key, t0, n)?);
+        sum = merge(sum, ch.load(mesh, src, cls, t0, n)?);
         let owned = |key: u32| own.is_none_or(|o| o[key as usize].load(Relaxed) == p);
         for (tb, gb) in ch.tris[..n].chunks(TOUCH).zip(ch.groups[..n].chunks(TOUCH)) {
             // The states of the next triangles' keys, loaded together: the
@@ -474,7 +474,7 @@ fn run_here<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>, out: &m
     let per = t.div_ceil(parts).div_ceil(CHUNK).max(1) * CHUNK;
     let bounds: Vec<usize> = (0..=parts).map(|p| (p * per).min(t)).collect();
     if parts > 1 {
-        owners(mesh, &cls.key, &bounds, &mut scratch.own)?;
+        owners(mesh, cls, &bounds, &mut scratch.own)?;
     }
     let own = (parts > 1).then_some(&scratch.own[..]);
     let state = &mut scratch.state;
@@ -537,7 +537,7 @@ fn run_here<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>, out: &m
     let class = &scratch.class[..];
     // Stage 3.
     let exact = if complex.into_inner() > 0 { exact(mesh, cls, src, class)? } else { Exact::default() };
-    let is_complex = |v: usize| class[cls.key[v] as usize] == EXACT;
+    let is_complex = |v: usize| class[cls.key_of(v) as usize] == EXACT;
     // Stage 4: numbering in input-vertex order.
     let base = &mut scratch.base;
     fit(base, nv + 1, 0);
@@ -593,7 +593,7 @@ fn run_here<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>, out: &m
                         put(&exact.fans[f as usize], st, v);
                     }
                 } else {
-                    let k = &state[cls.key[v] as usize];
+                    let k = &state[cls.key_of(v) as usize];
                     put(&k.acc.finish(k.group()), 0, v);
                 }
             }
@@ -630,7 +630,7 @@ fn run_here<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>, out: &m
 fn exact<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>, class: &[u8]) -> Result<Exact<S>, BatchError> {
     let t = mesh.triangle_count()?;
     let nv = mesh.positions.len();
-    let is_complex = |v: usize| class[cls.key[v] as usize] == EXACT;
+    let is_complex = |v: usize| class[cls.key_of(v) as usize] == EXACT;
     // Their corners, in slot order: (slot, vertex).
     let lists = par::map(t.div_ceil(CHUNK), |c| {
         let mut l = Vec::new();
@@ -667,7 +667,7 @@ fn exact<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>, class: &[u
     let recs = par::map(n.div_ceil(CHUNK), |c| -> Result<(Vec<Tri<S>>, Vec<u8>), BatchError> {
         let mut ch = Chunk::default();
         let m = CHUNK.min(n - c * CHUNK);
-        ch.load(&sub, &sub_src, &cls.key, c * CHUNK, m)?;
+        ch.load(&sub, &sub_src, cls, c * CHUNK, m)?;
         ch.tris.truncate(m);
         ch.groups.truncate(m);
         Ok((ch.tris, ch.groups))
@@ -679,7 +679,7 @@ fn exact<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>, class: &[u
         groups.extend(b);
     }
     // The corners by key (a stable sort: slot order within a key).
-    let mut entries: Vec<Entry> = corners.iter().zip(&rec).enumerate().map(|(at, (&(slot, v), &r))| Entry { key: cls.key[v as usize], slot, v, rec: r, at: at as u32 }).collect();
+    let mut entries: Vec<Entry> = corners.iter().zip(&rec).enumerate().map(|(at, (&(slot, v), &r))| Entry { key: cls.key_of(v as usize), slot, v, rec: r, at: at as u32 }).collect();
     entries.sort_by_key(|e| e.key);
     // Work items of whole keys.
     let mut items = Vec::new();
