@@ -42,6 +42,23 @@ fn mesh_files(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
+/// Every readable mesh with triangles and a uv per vertex under
+/// `../shared/data` (named by its path there), or `None` where it is absent.
+fn uv_meshes() -> Option<Vec<(String, texspace_mesh::Mesh)>> {
+    let dir = shared_meshes()?;
+    let mut files = Vec::new();
+    mesh_files(&dir, &mut files);
+    let mut out = Vec::new();
+    for path in &files {
+        let name = path.strip_prefix(&dir).unwrap().display().to_string();
+        let Ok(mesh) = read_mesh(path, &ReadOptions::default()) else { continue };
+        if mesh.triangle_count() > 0 && mesh.uvs.len() == mesh.positions.len() {
+            out.push((name, mesh));
+        }
+    }
+    Some(out)
+}
+
 fn delta(c: [[f32; 2]; 3]) -> f32 {
     let d0 = [c[1][0] - c[0][0], c[1][1] - c[0][1]];
     let d1 = [c[2][0] - c[1][0], c[2][1] - c[1][1]];
@@ -153,17 +170,10 @@ fn w_follows_the_mirror_group_on_every_real_mesh() {
 /// only grows), with the topology (remap, indices, signs, status) equal.
 #[test]
 fn f32_sums_within_bound_and_thread_counts_agree_on_every_real_mesh() {
-    let Some(dir) = shared_meshes() else { return };
-    let mut files = Vec::new();
-    mesh_files(&dir, &mut files);
+    let Some(meshes) = uv_meshes() else { return };
     let eps = f32::EPSILON as f64 / 2.0;
     let mut checked = 0;
-    for path in &files {
-        let name = path.strip_prefix(&dir).unwrap().display().to_string();
-        let Ok(mesh) = read_mesh(path, &ReadOptions::default()) else { continue };
-        if mesh.triangle_count() == 0 || mesh.uvs.len() != mesh.positions.len() {
-            continue;
-        }
+    for (name, mesh) in &meshes {
         let view = MeshView { positions: &mesh.positions, uvs: &mesh.uvs, indices: Some(&mesh.indices) };
         let pooling = Pooling { position_ids: Some(&mesh.position_ids[..]), normals: mesh.normals.as_deref() };
         let one = |threads| vertex::vertex_frames_with(&view, &pooling, &BatchOptions { threads: Some(threads), ..Default::default() }).unwrap().0;
@@ -235,16 +245,9 @@ fn f32_sums_within_bound_and_thread_counts_agree_on_every_real_mesh() {
 /// as the readers weld it and not, on 1 and 3 threads: the same bits.
 #[test]
 fn fast_path_equals_the_exact_fan_path_on_every_real_mesh() {
-    let Some(dir) = shared_meshes() else { return };
-    let mut files = Vec::new();
-    mesh_files(&dir, &mut files);
+    let Some(meshes) = uv_meshes() else { return };
     let mut checked = 0;
-    for path in &files {
-        let name = path.strip_prefix(&dir).unwrap().display().to_string();
-        let Ok(mesh) = read_mesh(path, &ReadOptions::default()) else { continue };
-        if mesh.triangle_count() == 0 || mesh.uvs.len() != mesh.positions.len() {
-            continue;
-        }
+    for (name, mesh) in &meshes {
         let view = MeshView { positions: &mesh.positions, uvs: &mesh.uvs, indices: Some(&mesh.indices) };
         let welded = Pooling { position_ids: Some(&mesh.position_ids[..]), normals: mesh.normals.as_deref() };
         for pooling in [Pooling::default(), welded] {
