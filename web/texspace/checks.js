@@ -15,23 +15,66 @@ export function typeName(x) {
   return x.constructor?.name ?? typeof x;
 }
 
+/**
+ * Whether a typed array's buffer is detached (transferred to a worker, or
+ * a view of texspace's WebAssembly memory taken before the memory grew):
+ * it then reads as empty. ArrayBuffer.prototype.detached where the engine
+ * has it (Node 22, current browsers); else a buffer of byte length 0 that
+ * no view can be made on.
+ */
+export function isDetached(a) {
+  const buf = a.buffer;
+  if (typeof buf.detached === 'boolean') return buf.detached;
+  if (buf.byteLength !== 0) return false;
+  try {
+    new Uint8Array(buf);
+    return false;
+  } catch {
+    return true;
+  }
+}
+
+/** A TypeError for an argument whose buffer is detached (an empty array is not taken for it). */
+export function checkAttached(fn, what, a) {
+  if (a.length === 0 && isDetached(a)) {
+    throw new TypeError(
+      `${fn}: ${what} is a view of a detached ArrayBuffer (transferred, or a view of texspace's WebAssembly memory taken before the memory grew: read the buffer's property again for a live view)`,
+    );
+  }
+}
+
 export function checkFloat32(fn, what, a, per) {
   if (!(a instanceof Float32Array)) {
     const hint = ArrayBuffer.isView(a) || Array.isArray(a) ? ` (convert it with new Float32Array(${what}))` : '';
     throw new TypeError(`${fn}: ${what} must be a Float32Array, got ${typeName(a)}${hint}`);
   }
+  checkAttached(fn, what, a);
   if (a.length % per !== 0) {
     throw new RangeError(`${fn}: ${what} has length ${a.length}, not a multiple of ${per} (${per} floats per ${what === 'lights' ? 'light' : 'vertex'})`);
   }
 }
 
-/** Non-finite light coordinates (a few values: checked here). */
-export function checkFiniteLights(fn, a) {
-  for (let i = 0; i < a.length; i++) {
-    if (!Number.isFinite(a[i])) {
-      throw new RangeError(`${fn}: lights: light ${(i / 3) | 0} has a non-finite coordinate (${'xyz'[i % 3]} = ${a[i]})`);
+/**
+ * The checks of a light array (a few values: done here): Float32Array of
+ * N·3, finite, and (directions, not \`point\` positions) non-zero.
+ * Returns N.
+ */
+export function checkLights(fn, lights, point) {
+  checkFloat32(fn, 'lights', lights, 3);
+  for (let i = 0; i < lights.length; i++) {
+    if (!Number.isFinite(lights[i])) {
+      throw new RangeError(`${fn}: lights: light ${(i / 3) | 0} has a non-finite coordinate (${'xyz'[i % 3]} = ${lights[i]})`);
     }
   }
+  const n = lights.length / 3;
+  if (!point) {
+    for (let i = 0; i < n; i++) {
+      if (lights[3 * i] === 0 && lights[3 * i + 1] === 0 && lights[3 * i + 2] === 0) {
+        throw new RangeError(`${fn}: lights: light ${i} is zero: a light direction must be non-zero`);
+      }
+    }
+  }
+  return n;
 }
 
 // Index arrays by ABI kind code (crates/texspace-wasm INDEX_KINDS): the
@@ -58,6 +101,7 @@ export function indexKind(fn, indices, vertices) {
   if (!kind) {
     throw new TypeError(`${fn}: indices must be a Uint32Array, Uint16Array, Uint8Array or Int32Array (or null), got ${typeName(indices)}`);
   }
+  checkAttached(fn, 'indices', indices);
   if (indices.length % 3 !== 0) {
     throw new RangeError(`${fn}: indices has length ${indices.length}, not a multiple of 3 (3 per triangle)`);
   }
@@ -154,8 +198,25 @@ export function outputs(fn, out, sizes) {
     const a = out?.[name];
     if (a === undefined || a === null) r[name] = null;
     else if (!(a instanceof T)) throw new TypeError(`${fn}: out.${name} must be a ${T.name}, got ${typeName(a)}`);
-    else if (a.length !== n) throw new RangeError(`${fn}: out.${name} has length ${a.length}, needs ${n}`);
-    else r[name] = a;
+    else {
+      checkAttached(fn, `out.${name}`, a);
+      if (a.length !== n) throw new RangeError(`${fn}: out.${name} has length ${a.length}, needs ${n}`);
+      r[name] = a;
+    }
   }
   return r;
+}
+
+/**
+ * The largest single allocation in wasm32 linear memory: the core's
+ * allocator takes sizes up to isize::MAX (2 GiB − 1) aligned to 8, and a
+ * size of 4 GiB or more would wrap when passed as a 32-bit length.
+ */
+export const MAX_ALLOC = 2 ** 31 - 8;
+
+/** A RangeError, before anything is allocated, for a buffer wasm32 cannot hold. */
+export function checkBytes(fn, what, bytes) {
+  if (!(Number.isSafeInteger(bytes) && bytes >= 0 && bytes <= MAX_ALLOC)) {
+    throw new RangeError(`${fn}: ${what} needs ${bytes.toLocaleString('en-US')} bytes, more than one WebAssembly (wasm32) allocation can hold (${MAX_ALLOC.toLocaleString('en-US')})`);
+  }
 }

@@ -20,7 +20,8 @@
 
 import { scalarBase64, simd128Base64 } from './generated/texspace_wasm.js';
 
-import { RULES, typeName, checkFloat32, checkFiniteLights, parseOptions, splitArgs, checkMesh, copyOut, timer, outputs } from './checks.js';
+import { residentApi } from './resident.js';
+import { RULES, typeName, checkLights, parseOptions, splitArgs, checkMesh, copyOut, timer, outputs, checkBytes, checkAttached } from './checks.js';
 
 export { RULES };
 
@@ -168,6 +169,13 @@ function wasmError() {
  */
 function withBuffers(fn, specs, body) {
   const W = core();
+  for (const s of specs) {
+    checkBytes(fn, s.what, s.bytes);
+    // An input that is a view of this module's memory (a meshBuffer's
+    // positions, a framesBuffer's frames) would detach when allocating
+    // grows the memory: it is copied out first.
+    if (s.input && s.input.buffer === W.memory.buffer) s.input = s.input.slice();
+  }
   const ptrs = [];
   try {
     for (const s of specs) {
@@ -188,9 +196,9 @@ function withBuffers(fn, specs, body) {
 /** The mesh's buffers for withBuffers: positions, uvs, indices (raw, of their own type). */
 function meshSpecs(positions, uvs, ix) {
   return [
-    { bytes: positions.byteLength, input: positions },
-    { bytes: uvs.byteLength, input: uvs },
-    { bytes: ix ? ix.byteLength : 0, input: ix },
+    { what: 'positions', bytes: positions.byteLength, input: positions },
+    { what: 'uvs', bytes: uvs.byteLength, input: uvs },
+    { what: 'indices', bytes: ix ? ix.byteLength : 0, input: ix },
   ];
 }
 
@@ -199,7 +207,9 @@ function meshSpecs(positions, uvs, ix) {
  * Texture frames of every triangle. With \`opts.out = {frames, status}\`
  * (a Float32Array of T·9, a Uint8Array of T; either may be left out) the
  * results are written there — e.g. a BufferAttribute's array — instead of
- * into new arrays.
+ * into new arrays. With \`opts.into\` (a \`framesBuffer(T)\`) they are
+ * computed straight into that buffer in WebAssembly memory, no copy out,
+ * and the result's arrays are its views.
  * @returns {{frames: Float32Array, status: Uint8Array, triangles: number}}
  */
 export function computeFrames(positions, uvs, indices, opts) {
@@ -208,9 +218,22 @@ export function computeFrames(positions, uvs, indices, opts) {
   const clock = timer(opts?.timings);
   const { v, ix, kind, t } = checkMesh(fn, positions, uvs, indices);
   const o = parseOptions(fn, opts);
+  R.checkOutInto(fn, opts);
+  const into = opts?.into ?? null;
+  if (into !== null) {
+    const b = R.intoTarget(fn, into, t);
+    clock('validate');
+    return withBuffers(fn, meshSpecs(positions, uvs, ix), ([pp, pu, pi]) => {
+      clock('copyIn');
+      const rc = W.ts_frames(pp, pu, v, pi, ix ? ix.length : 0, kind, o.ruleCode, o.ruleK, o.depth, o.modeCode, b.pf, b.ps);
+      if (rc !== 0) throw new RangeError(`${fn}: ${wasmError()}`);
+      clock('core');
+      return { frames: into.frames, status: into.status, triangles: t };
+    });
+  }
   const res = outputs(fn, opts?.out, { frames: [Float32Array, 9 * t], status: [Uint8Array, t] });
   clock('validate');
-  return withBuffers(fn, [...meshSpecs(positions, uvs, ix), { bytes: 36 * t }, { bytes: t }], ([pp, pu, pi, po, ps]) => {
+  return withBuffers(fn, [...meshSpecs(positions, uvs, ix), { what: 'the frames (36 bytes per triangle)', bytes: 36 * t }, { what: 'the status', bytes: t }], ([pp, pu, pi, po, ps]) => {
     clock('copyIn');
     const rc = W.ts_frames(pp, pu, v, pi, ix ? ix.length : 0, kind, o.ruleCode, o.ruleK, o.depth, o.modeCode, po, ps);
     if (rc !== 0) throw new RangeError(`${fn}: ${wasmError()}`);
@@ -232,20 +255,11 @@ export function transformLights(positions, uvs, indices, lights, opts) {
   const fn = 'transformLights';
   const clock = timer(opts?.timings);
   const { v, ix, kind, t } = checkMesh(fn, positions, uvs, indices);
-  checkFloat32(fn, 'lights', lights, 3);
-  checkFiniteLights(fn, lights);
   const o = parseOptions(fn, opts);
-  const n = lights.length / 3;
+  const n = checkLights(fn, lights, o.point);
   const res = outputs(fn, opts?.out, { directions: [Float32Array, 3 * t * n], status: [Uint8Array, t] });
-  if (!o.point) {
-    for (let i = 0; i < n; i++) {
-      if (lights[3 * i] === 0 && lights[3 * i + 1] === 0 && lights[3 * i + 2] === 0) {
-        throw new RangeError(`${fn}: lights: light ${i} is zero: a light direction must be non-zero`);
-      }
-    }
-  }
   clock('validate');
-  return withBuffers(fn, [...meshSpecs(positions, uvs, ix), { bytes: lights.byteLength, input: lights }, { bytes: 12 * t * n }, { bytes: t }], ([pp, pu, pi, pl, po, ps]) => {
+  return withBuffers(fn, [...meshSpecs(positions, uvs, ix), { what: 'lights', bytes: lights.byteLength, input: lights }, { what: 'the directions (12 bytes per triangle and light)', bytes: 12 * t * n }, { what: 'the status', bytes: t }], ([pp, pu, pi, pl, po, ps]) => {
     clock('copyIn');
     const rc = W.ts_lights(pp, pu, v, pi, ix ? ix.length : 0, kind, o.ruleCode, o.ruleK, o.depth, o.modeCode, pl, n, o.point ? 1 : 0, po, ps);
     if (rc !== 0) throw new RangeError(`${fn}: ${wasmError()}`);
@@ -283,7 +297,7 @@ export function vertexFrames(positions, uvs, indices, opts) {
   if (o.modeCode !== 0) throw new RangeError(`${fn}: per-vertex frames average the rows of M: mode must be "direction"`);
   const tri = !!opts?.triangles;
   clock('validate');
-  return withBuffers(fn, [...meshSpecs(positions, uvs, ix), { bytes: tri ? 36 * t : 0 }, { bytes: tri ? t : 0 }], ([pp, pu, pi, ptf, pts]) => {
+  return withBuffers(fn, [...meshSpecs(positions, uvs, ix), { what: 'the triangle frames (36 bytes per triangle)', bytes: tri ? 36 * t : 0 }, { what: 'the status', bytes: tri ? t : 0 }], ([pp, pu, pi, ptf, pts]) => {
     clock('copyIn');
     const rc = W.ts_vertex_frames(pp, pu, v, pi, ix ? ix.length : 0, kind, o.ruleCode, o.ruleK, o.depth, tri ? 1 : 0, ptf, pts);
     if (rc !== 0) throw new RangeError(`${fn}: ${wasmError()}`);
@@ -330,7 +344,7 @@ export function vertexRescaler(positions, uvs, indices, vf) {
   }
   const n = vf.vertices;
   const COLUMNS = RULES.length + 1; // the named rules, then fixed 1
-  const table = withBuffers(fn, [...meshSpecs(positions, uvs, ix), { bytes: vf.indices.byteLength, input: vf.indices }, { bytes: 4 * COLUMNS * n }], ([pp, pu, pi, pv, po]) => {
+  const table = withBuffers(fn, [...meshSpecs(positions, uvs, ix), { what: 'vf.indices', bytes: vf.indices.byteLength, input: vf.indices }, { what: 'the scale table (32 bytes per vertex)', bytes: 4 * COLUMNS * n }], ([pp, pu, pi, pv, po]) => {
     const rc = W.ts_vertex_scale_table(pp, pu, v, pi, ix ? ix.length : 0, kind, pv, n, po);
     if (rc !== 0) throw new RangeError(`${fn}: ${wasmError()}`);
     return new Float32Array(W.memory.buffer, po, COLUMNS * n).slice();
@@ -350,6 +364,26 @@ export function vertexRescaler(positions, uvs, indices, vf) {
   };
 }
 
+// ------------------------------------------------------------ resident buffers
+
+const R = residentApi({ core, wasmError });
+
+/**
+ * A buffer of \`triangles\` frames and status codes in WebAssembly memory,
+ * for \`computeFrames(…, { into })\`: results written there leave the
+ * memory in no copy. \`frames\` and \`status\` are live views (read the
+ * property again after another texspace call: a view made before the
+ * memory grew is detached); \`free()\` releases it.
+ */
+export const framesBuffer = R.framesBuffer;
+
+/**
+ * A mesh uploaded once into WebAssembly memory: \`computeFrames(opts)\` and
+ * \`transformLights(lights, opts)\` copy nothing in, and their results are
+ * views of buffers the mesh owns (or go \`into\` a framesBuffer, or \`out\`).
+ */
+export const meshBuffer = R.meshBuffer;
+
 // ------------------------------------------------------------ helpers in JS
 
 /**
@@ -361,6 +395,7 @@ export function anisotropy(frames) {
   if (!(frames instanceof Float32Array) || frames.length % 9 !== 0) {
     throw new TypeError('anisotropy: frames must be a Float32Array of T·9 floats');
   }
+  checkAttached('anisotropy', 'frames', frames);
   const t = frames.length / 9;
   const out = new Float32Array(t);
   for (let i = 0; i < t; i++) {

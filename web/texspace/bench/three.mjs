@@ -5,7 +5,10 @@
 // SIMD128, two instances of index.js), rounds alternating between the
 // contenders, medians of the rounds after one warm-up, with each call's
 // time split (the functions' own `timings`: validate = the JavaScript
-// argument checks; the core's checks are inside `core`).
+// argument checks; the core's checks are inside `core`). The no-copy paths
+// beside the copying ones: `into:` a framesBuffer (results computed in
+// WebAssembly memory, handed back as views: no copy out) and a meshBuffer
+// (the inputs uploaded once, before the rounds: no copy in either).
 //
 //   npm run build && node bench/three.mjs [SEGMENTS] [ROUNDS]
 import { SphereGeometry } from 'three';
@@ -37,6 +40,10 @@ for (const [name, m] of [
 ]) {
   contenders[`computeFrames ${name}`] = (timings) => m.computeFrames(positions, uvs, indices, { timings });
   contenders[`computeFrames ${name}, out: arrays`] = (timings) => m.computeFrames(positions, uvs, indices, { timings, out: { frames, status } });
+  const fb = m.framesBuffer(T);
+  contenders[`computeFrames ${name}, into: framesBuffer`] = (timings) => m.computeFrames(positions, uvs, indices, { timings, into: fb });
+  const mesh = m.meshBuffer(positions, uvs, indices);
+  contenders[`meshBuffer ${name}: computeFrames() (inputs resident, views out)`] = (timings) => mesh.computeFrames({ timings });
   contenders[`vertexFrames ${name}`] = (timings) => m.vertexFrames(positions, uvs, indices, { timings });
 }
 
