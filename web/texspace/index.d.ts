@@ -55,8 +55,14 @@ export interface FrameOptions {
 }
 
 export interface ComputeFramesOptions extends FrameOptions {
-  /** Arrays to write into instead of new ones (e.g. a BufferAttribute's array): frames T·9, status T. */
+  /** Arrays to copy the results into instead of new ones (e.g. a BufferAttribute's array): frames T·9, status T. Not with `into`. */
   out?: { frames?: Float32Array; status?: Uint8Array };
+  /**
+   * A framesBuffer(T) of this instance: the results are computed straight
+   * into it (WebAssembly memory, no copy out) and the result's arrays are
+   * its views. Not with `out`.
+   */
+  into?: FramesBuffer;
 }
 
 export interface LightOptions extends FrameOptions {
@@ -190,3 +196,90 @@ export interface GeometryOptions extends FrameOptions {
 }
 
 export function framesFromGeometry(geometry: GeometryLike, opts?: GeometryOptions): FramesResult & { vertexFrames?: VertexFramesResult };
+
+/**
+ * Frames and status codes of T triangles in texspace's WebAssembly memory
+ * (from `framesBuffer(T)`), written by `computeFrames(…, { into })` or
+ * `meshBuffer(…).computeFrames({ into })` with no copy out.
+ *
+ * Lifetime of the views: `frames` and `status` are views of the module's
+ * linear memory, made again by the getter when the memory has grown. A
+ * view held across another texspace call may be detached by that call
+ * (any call that allocates can grow the memory): it then reads as empty
+ * (length 0), never as other data, and texspace refuses it with a
+ * TypeError. Read the property again after other texspace calls (e.g.
+ * `attribute.array = fb.frames` before setting `needsUpdate`). After
+ * `free()` the memory is reused: do not read views held from before.
+ */
+export interface FramesBuffer {
+  /** T. */
+  readonly triangles: number;
+  /** T·9 floats, a live view: triangle t's row-major 3×3 at [9t, 9t+9). */
+  readonly frames: Float32Array;
+  /** T status codes, a live view. */
+  readonly status: Uint8Array;
+  /** True after free(). */
+  readonly freed: boolean;
+  /** Release the memory (idempotent); the getters throw afterwards. */
+  free(): void;
+}
+
+/**
+ * A buffer of `triangles` frames in WebAssembly memory, for `into`.
+ * @throws RangeError for a count that is not a non-negative integer, or
+ *   too large for wasm32 (checked before anything is allocated).
+ */
+export function framesBuffer(triangles: number): FramesBuffer;
+
+export interface MeshComputeFramesOptions extends FrameOptions {
+  /** Arrays to copy the results into (as computeFrames); not with `into`. */
+  out?: { frames?: Float32Array; status?: Uint8Array };
+  /** A framesBuffer(T) to compute into instead of the mesh's own buffer; not with `out`. */
+  into?: FramesBuffer;
+}
+
+export interface MeshLightOptions extends FrameOptions {
+  /** Lights are positions: the direction is from each triangle's centroid. */
+  point?: boolean;
+  /** Arrays to copy the results into (as transformLights). */
+  out?: { directions?: Float32Array; status?: Uint8Array };
+}
+
+/**
+ * A mesh uploaded once into WebAssembly memory (from `meshBuffer`): its
+ * calls copy nothing in. Without `out` or `into` the results are views of
+ * buffers the mesh owns, overwritten by its next call of the same function
+ * and released by `free()`; after the first call (and, for lights, with
+ * the same light count) a call allocates nothing, so those views stay
+ * attached across the mesh's own calls. The lifetime rules of FramesBuffer
+ * hold for every view.
+ */
+export interface MeshBuffer {
+  /** V. */
+  readonly vertices: number;
+  /** T. */
+  readonly triangles: number;
+  /** V·3 floats, a live, writable view: write new positions here (an animated mesh); the core checks them every call. */
+  readonly positions: Float32Array;
+  /** V·2 floats, a live, writable view. */
+  readonly uvs: Float32Array;
+  /** T·3 indices (the given ones, widened to u32), a live, writable view; null for a soup. */
+  readonly indices: Uint32Array | null;
+  /** True after free(). */
+  readonly freed: boolean;
+  /** Frames of every triangle (as computeFrames) of the uploaded mesh. */
+  computeFrames(opts?: MeshComputeFramesOptions): FramesResult;
+  /** Unit texture-space light directions (as transformLights) of the uploaded mesh. */
+  transformLights(lights: Float32Array, opts?: MeshLightOptions): LightsResult;
+  /** Release the inputs and the result buffers the mesh owns (idempotent; not a framesBuffer given as `into`). */
+  free(): void;
+}
+
+/**
+ * Upload a mesh once (one copy of each input) for repeated calls, e.g. when
+ * the rule, the depth or the lights change.
+ * @throws as computeFrames for the arrays (types, lengths; a negative Int32
+ *   index, naming the triangle and corner); index ranges and non-finite
+ *   coordinates are checked by the core on every call.
+ */
+export function meshBuffer(positions: Float32Array, uvs: Float32Array, indices?: IndexArray | null): MeshBuffer;

@@ -1,7 +1,7 @@
 // A new user's first file: three.js geometries straight into texspace, in
 // strict TypeScript, bundled by Vite with its default settings.
 import * as THREE from 'three';
-import { init, framesFromGeometry, computeFrames, vertexFrames, STATUS, type FrameOptions, type FramesResult } from 'texspace';
+import { init, framesFromGeometry, computeFrames, vertexFrames, framesBuffer, meshBuffer, STATUS, type FrameOptions, type FramesResult, type FramesBuffer } from 'texspace';
 import { setFrameAttributes } from 'texspace/three';
 
 function summary(name: string, r: FramesResult): string {
@@ -48,6 +48,19 @@ init().then(() => {
   computeFrames(positions, uvs, indices, { rule: 'geometric', out: { frames: frames.array as Float32Array } });
   const v = vertexFrames(positions, uvs, indices);
   lines.push(`out: ${frames.count} frames; vertexFrames: ${v.vertices} vertices`);
+  // No copy out: frames computed into WebAssembly memory; one per-triangle
+  // row of M as an instanced attribute over the live view.
+  const fb: FramesBuffer = framesBuffer(t);
+  computeFrames(positions, uvs, indices, { into: fb });
+  const rows = new THREE.InterleavedBuffer(fb.frames, 9);
+  const row0 = new THREE.InterleavedBufferAttribute(rows, 3, 0);
+  // A mesh uploaded once: the rule changes, nothing is copied in.
+  const resident = meshBuffer(positions, uvs, indices);
+  const upper = resident.computeFrames({ rule: 'upper' });
+  resident.positions.set(positions); // positions written in place (animation)
+  lines.push(`framesBuffer: ${row0.count} rows; meshBuffer: ${upper.triangles} triangles, ${resident.computeFrames({ rule: 'lower', into: fb }).frames.length / 9} into`);
+  resident.free();
+  fb.free();
   // The three.js helper: tangent (vec4) and the rows of M as attributes.
   const knot = new THREE.TorusKnotGeometry();
   const fa = setFrameAttributes(knot, { rule: 'estimate' });
