@@ -1,10 +1,11 @@
 // Where computeFrames' and vertexFrames' time goes on a 2M-triangle mesh
 // (an indexed grid of 1000×1000 quads with a wavy height and uv): argument
-// validation, allocation + copy into wasm memory, the core, the copy out.
+// validation, allocation + copy into wasm memory, the core, the copy out;
+// and the no-copy paths (into: a framesBuffer; a meshBuffer's calls).
 // Medians of 7 runs after 2 warm-ups, from the functions' own `timings`.
 //
 //   npm run build && node bench/split.mjs [QUADS_PER_SIDE]
-import { init, computeFrames, vertexFrames } from '../index.js';
+import { init, computeFrames, vertexFrames, framesBuffer, meshBuffer } from '../index.js';
 
 await init();
 const n = Number(process.argv[2] ?? 1000);
@@ -48,4 +49,8 @@ const frames = new Float32Array(9 * T);
 const status = new Uint8Array(T);
 bench('computeFrames', (timings) => computeFrames(positions, uvs, indices, { timings }));
 bench('computeFrames, out: arrays', (timings) => computeFrames(positions, uvs, indices, { timings, out: { frames, status } }));
+const fb = framesBuffer(T);
+bench('computeFrames, into: framesBuffer', (timings) => computeFrames(positions, uvs, indices, { timings, into: fb }));
+const mesh = meshBuffer(positions, uvs, indices);
+bench('meshBuffer.computeFrames (inputs resident)', (timings) => mesh.computeFrames({ timings }));
 bench('vertexFrames', (timings) => vertexFrames(positions, uvs, indices, { timings }));

@@ -29,6 +29,7 @@ await V.init({ backend: 'simd128' });
 
 const frames = new Float32Array(9 * T);
 const status = new Uint8Array(T);
+const uploads = {}; // meshBuffer's one upload per build, ms
 const contenders = {
   'three.js computeTangents()': () => {
     g.computeTangents();
@@ -42,7 +43,9 @@ for (const [name, m] of [
   contenders[`computeFrames ${name}, out: arrays`] = (timings) => m.computeFrames(positions, uvs, indices, { timings, out: { frames, status } });
   const fb = m.framesBuffer(T);
   contenders[`computeFrames ${name}, into: framesBuffer`] = (timings) => m.computeFrames(positions, uvs, indices, { timings, into: fb });
+  const u0 = performance.now();
   const mesh = m.meshBuffer(positions, uvs, indices);
+  uploads[name] = performance.now() - u0;
   contenders[`meshBuffer ${name}: computeFrames() (inputs resident, views out)`] = (timings) => mesh.computeFrames({ timings });
   contenders[`vertexFrames ${name}`] = (timings) => m.vertexFrames(positions, uvs, indices, { timings });
 }
@@ -70,3 +73,4 @@ for (const [name, list] of Object.entries(runs)) {
   const spread = list.map((x) => ns(x.total)).join(', ');
   console.log(`${name}: ${ns(total)} ns${parts}  (${(three / total).toFixed(1)}×; rounds ${spread})`);
 }
+for (const [name, ms] of Object.entries(uploads)) console.log(`meshBuffer ${name} upload (once, before the rounds): ${((ms * 1e6) / T).toFixed(1)} ns`);
