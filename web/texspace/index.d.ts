@@ -231,20 +231,6 @@ export interface FramesBuffer {
  */
 export function framesBuffer(triangles: number): FramesBuffer;
 
-export interface MeshComputeFramesOptions extends FrameOptions {
-  /** Arrays to copy the results into (as computeFrames); not with `into`. */
-  out?: { frames?: Float32Array; status?: Uint8Array };
-  /** A framesBuffer(T) to compute into instead of the mesh's own buffer; not with `out`. */
-  into?: FramesBuffer;
-}
-
-export interface MeshLightOptions extends FrameOptions {
-  /** Lights are positions: the direction is from each triangle's centroid. */
-  point?: boolean;
-  /** Arrays to copy the results into (as transformLights). */
-  out?: { directions?: Float32Array; status?: Uint8Array };
-}
-
 /**
  * A mesh uploaded once into WebAssembly memory (from `meshBuffer`): its
  * calls copy nothing in. Without `out` or `into` the results are views of
@@ -268,9 +254,9 @@ export interface MeshBuffer {
   /** True after free(). */
   readonly freed: boolean;
   /** Frames of every triangle (as computeFrames) of the uploaded mesh. */
-  computeFrames(opts?: MeshComputeFramesOptions): FramesResult;
+  computeFrames(opts?: ComputeFramesOptions): FramesResult;
   /** Unit texture-space light directions (as transformLights) of the uploaded mesh. */
-  transformLights(lights: Float32Array, opts?: MeshLightOptions): LightsResult;
+  transformLights(lights: Float32Array, opts?: LightOptions): LightsResult;
   /** Release the inputs and the result buffers the mesh owns (idempotent; not a framesBuffer given as `into`). */
   free(): void;
 }
