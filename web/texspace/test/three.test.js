@@ -3,7 +3,8 @@
 // (a plane: one affine map; a sphere: the same handedness everywhere and
 // directions within a few degrees — three weights per-corner tangents by
 // area, the core by angle), every attribute follows the re-indexing, and
-// per-triangle frames on a non-indexed geometry equal computeFrames.
+// per-triangle frames on a non-indexed geometry equal computeFrames; a
+// framesBuffer read through three.js InterleavedBuffer attributes.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import * as THREE from 'three';
@@ -111,4 +112,37 @@ test('flat: a non-indexed geometry with each triangle frame on its three corners
     const t = (c / 3) | 0;
     for (let r = 0; r < 3; r++) for (let k = 0; k < 3; k++) assert.equal(attr(g, `texspaceRow${r}`).getComponent(c, k), want[9 * t + 3 * r + k]);
   }
+});
+
+test('framesBuffer as three.js data: an InterleavedBuffer over the live view reads the frames of computeFrames; after the memory grows the attribute is given the new view', async () => {
+  const { framesBuffer, meshBuffer } = await import('../index.js');
+  const g = new THREE.TorusKnotGeometry(1, 0.3, 64, 8);
+  const positions = g.getAttribute('position').array;
+  const uvs = g.getAttribute('uv').array;
+  const indices = g.getIndex().array;
+  const t = indices.length / 3;
+  const ref = computeFrames(positions, uvs, indices, { rule: 'geometric' });
+  const fb = framesBuffer(t);
+  computeFrames(positions, uvs, indices, { rule: 'geometric', into: fb });
+  // Per-triangle rows of M (e.g. instanced attributes, one instance a triangle).
+  const rows = new THREE.InterleavedBuffer(fb.frames, 9);
+  const row = [0, 3, 6].map((offset) => new THREE.InterleavedBufferAttribute(rows, 3, offset));
+  assert.equal(row[0].count, t);
+  for (const i of [0, 1, t >> 1, t - 1]) {
+    for (let r = 0; r < 3; r++) {
+      assert.deepEqual([row[r].getX(i), row[r].getY(i), row[r].getZ(i)], Array.from(ref.frames.subarray(9 * i + 3 * r, 9 * i + 3 * r + 3)), `triangle ${i}, row ${r}`);
+    }
+  }
+  // Another texspace call grows the memory: the held array detaches (three.js
+  // would read nothing); the documented remedy is the getter's live view.
+  const big = framesBuffer(Math.ceil(fb.frames.buffer.byteLength / 36) + 1);
+  assert.equal(rows.array.length, 0, 'the view three.js holds is detached, not other data');
+  rows.array = fb.frames;
+  assert.deepEqual([row[2].getX(t - 1), row[2].getY(t - 1), row[2].getZ(t - 1)], Array.from(ref.frames.subarray(9 * t - 3)));
+  big.free();
+  // A mesh uploaded once: a rule control recomputes without copying in.
+  const mesh = meshBuffer(positions, uvs, indices);
+  assert.deepEqual(mesh.computeFrames({ rule: 'upper' }).frames, computeFrames(positions, uvs, indices, { rule: 'upper' }).frames);
+  mesh.free();
+  fb.free();
 });
