@@ -186,3 +186,20 @@ test('framesBuffer and meshBuffer: bad arguments refused with errors naming them
   fb.free();
   other.free();
 });
+
+test('every output is checked against what one wasm32 allocation can hold before anything is allocated or copied', () => {
+  // Three vertices and 120 million 8-bit indices (virtual memory: never
+  // touched): 4.32 GB of frames, refused before the indices are copied in.
+  // (The size used to wrap to 32 bits, and the core trapped, "unreachable".)
+  const p = new Float32Array([0, 0, 0, 1, 0, 0, 0, 1, 0]);
+  const c = new Float32Array([0, 0, 1, 0, 0, 1]);
+  const many = new Uint8Array(3 * 120_000_000);
+  assert.throws(() => A.computeFrames(p, c, many), { name: 'RangeError', message: 'computeFrames: the frames (36 bytes per triangle) needs 4,320,000,000 bytes, more than one WebAssembly (wasm32) allocation can hold (2,147,483,640)' });
+  assert.throws(() => A.framesBuffer(120_000_000), { name: 'RangeError', message: /framesBuffer: the frames \(36 bytes per triangle\) needs 4,320,000,000 bytes/ });
+  // 12 bytes per triangle and light: a million triangles, 200 lights.
+  const lights = new Float32Array(600).fill(1);
+  assert.throws(() => A.transformLights(p, c, many.subarray(0, 3_000_000), lights), { name: 'RangeError', message: /transformLights: the directions \(12 bytes per triangle and light\) needs 2,400,000,000 bytes/ });
+  const mb = A.meshBuffer(p, c, many.subarray(0, 3_000_000));
+  assert.throws(() => mb.transformLights(lights), { name: 'RangeError', message: /meshBuffer.transformLights: the directions \(12 bytes per triangle and light\) needs 2,400,000,000 bytes/ });
+  mb.free();
+});
