@@ -50,6 +50,7 @@ for (const [name, m] of [
   contenders[`vertexFrames ${name}`] = (timings) => m.vertexFrames(positions, uvs, indices, { timings });
 }
 
+const cold = {}; // the warm-up round: each call's first, on fresh memory (page faults) and before V8's optimising tier
 const runs = Object.fromEntries(Object.keys(contenders).map((k) => [k, []]));
 for (let r = 0; r <= rounds; r++) {
   for (const [name, f] of Object.entries(contenders)) {
@@ -58,6 +59,7 @@ for (let r = 0; r <= rounds; r++) {
     f(timings);
     timings.total = performance.now() - t0;
     if (r > 0) runs[name].push(timings);
+    else cold[name] = timings.total;
   }
 }
 const med = (list, k) => {
@@ -71,6 +73,6 @@ for (const [name, list] of Object.entries(runs)) {
   const ns = (ms) => ((ms * 1e6) / T).toFixed(1);
   const parts = name.startsWith('three') ? '' : ` = validate ${ns(med(list, 'validate'))} + copy in ${ns(med(list, 'copyIn'))} + core ${ns(med(list, 'core'))} + copy out ${ns(med(list, 'copyOut'))}`;
   const spread = list.map((x) => ns(x.total)).join(', ');
-  console.log(`${name}: ${ns(total)} ns${parts}  (${(three / total).toFixed(1)}×; rounds ${spread})`);
+  console.log(`${name}: ${ns(total)} ns${parts}  (${(three / total).toFixed(1)}×; rounds ${spread}; first call ${ns(cold[name])})`);
 }
 for (const [name, ms] of Object.entries(uploads)) console.log(`meshBuffer ${name} upload (once, before the rounds): ${((ms * 1e6) / T).toFixed(1)} ns`);
