@@ -7,19 +7,12 @@
 // median and minimum of the rounds after one warm-up.
 //
 //   npm run build && node bench/core.mjs [SEGMENTS] [ROUNDS]
-import { SphereGeometry } from 'three';
 import { scalarBase64, simd128Base64 } from '../generated/texspace_wasm.js';
+import { sphereFromArgs } from './sphere.mjs';
 
-const seg = Number(process.argv[2] ?? 1000);
-const rounds = Number(process.argv[3] ?? 11);
-const g = new SphereGeometry(1, seg, seg);
-const P = g.attributes.position.array;
-const U = g.attributes.uv.array;
-const I = g.index.array;
-const T = I.length / 3;
-const V = P.length / 3;
+const { positions: P, uvs: U, indices: I, T, V, rounds } = sphereFromArgs(11);
 const SMALL = Math.min(16384, T);
-console.log(`SphereGeometry(1, ${seg}, ${seg}): ${T.toLocaleString()} triangles; node ${process.version}`);
+const kind = I instanceof Uint16Array ? 2 : 1;
 
 const cases = {};
 for (const [name, b64] of [
@@ -36,11 +29,11 @@ for (const [name, b64] of [
   const po = W.ts_alloc(36 * T);
   const ps = W.ts_alloc(T);
   const call = (t) => {
-    // estimate rule (code 6), depth 1, direction mode, u32 indices
-    if (W.ts_frames(pp, pu, V, pi, 3 * t, 1, 6, 0, 1, 0, po, ps) !== 0) throw new Error('ts_frames failed');
+    // estimate rule (code 6), depth 1, direction mode; index kind 1 u32, 2 u16
+    if (W.ts_frames(pp, pu, V, pi, 3 * t, kind, 6, 0, 1, 0, po, ps) !== 0) throw new Error('ts_frames failed');
   };
   const reps = Math.round(T / SMALL);
-  cases[`${name}: 2M triangles, one call`] = [() => call(T), T];
+  cases[`${name}: ${T.toLocaleString()} triangles, one call`] = [() => call(T), T];
   cases[`${name}: ${SMALL} triangles × ${reps} (in cache)`] = [() => {
     for (let r = 0; r < reps; r++) call(SMALL);
   }, SMALL * reps];

@@ -11,16 +11,9 @@
 // (the inputs uploaded once, before the rounds: no copy in either).
 //
 //   npm run build && node bench/three.mjs [SEGMENTS] [ROUNDS]
-import { SphereGeometry } from 'three';
+import { sphereFromArgs } from './sphere.mjs';
 
-const seg = Number(process.argv[2] ?? 1000);
-const rounds = Number(process.argv[3] ?? 5);
-const g = new SphereGeometry(1, seg, seg);
-const positions = g.attributes.position.array;
-const uvs = g.attributes.uv.array;
-const indices = g.index.array;
-const T = indices.length / 3;
-console.log(`three.js SphereGeometry(1, ${seg}, ${seg}): ${T.toLocaleString()} triangles, ${(positions.length / 3).toLocaleString()} vertices (${indices.constructor.name}); node ${process.version}`);
+const { geometry: g, positions, uvs, indices, T, rounds } = sphereFromArgs(5);
 
 const S = await import('../index.js?backend=scalar');
 const V = await import('../index.js?backend=simd128');
