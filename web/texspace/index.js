@@ -20,8 +20,10 @@
 
 import { scalarBase64, simd128Base64 } from './generated/texspace_wasm.js';
 
-/** Named normal-scale rules in the order of the ABI's rule codes (SPEC §4). */
-export const RULES = Object.freeze(['isotropic', 'lower', 'upper', 'arithmetic', 'geometric', 'harmonic', 'estimate']);
+import { residentApi } from './resident.js';
+import { RULES, typeName, checkLights, parseOptions, splitArgs, checkMesh, copyOut, timer, outputs, checkBytes, checkAttached } from './checks.js';
+
+export { RULES };
 
 /** Status codes (SPEC §6). 1 and 2 combine to 3. */
 export const STATUS = Object.freeze({
@@ -152,119 +154,6 @@ export const ready = Object.freeze({
   finally: (f) => init().finally(f),
 });
 
-// ------------------------------------------------------------ validation
-
-function typeName(x) {
-  if (x === null) return 'null';
-  if (x === undefined) return 'undefined';
-  return x.constructor?.name ?? typeof x;
-}
-
-function checkFloat32(fn, what, a, per) {
-  if (!(a instanceof Float32Array)) {
-    const hint = ArrayBuffer.isView(a) || Array.isArray(a) ? ` (convert it with new Float32Array(${what}))` : '';
-    throw new TypeError(`${fn}: ${what} must be a Float32Array, got ${typeName(a)}${hint}`);
-  }
-  if (a.length % per !== 0) {
-    throw new RangeError(`${fn}: ${what} has length ${a.length}, not a multiple of ${per} (${per} floats per ${what === 'lights' ? 'light' : 'vertex'})`);
-  }
-}
-
-/** Non-finite light coordinates (a few values: checked here). */
-function checkFiniteLights(fn, a) {
-  for (let i = 0; i < a.length; i++) {
-    if (!Number.isFinite(a[i])) {
-      throw new RangeError(`${fn}: lights: light ${(i / 3) | 0} has a non-finite coordinate (${'xyz'[i % 3]} = ${a[i]})`);
-    }
-  }
-}
-
-// Index arrays by ABI kind code (crates/texspace-wasm INDEX_KINDS): the
-// core widens 16-, 8- and signed 32-bit indices itself and checks every
-// index against the vertex count.
-const INDEX_KINDS = new Map([
-  [Uint32Array, 1],
-  [Uint16Array, 2],
-  [Uint8Array, 3],
-  [Int32Array, 4],
-]);
-
-/** The index kind code (0: none), after the checks that need no pass over the array. */
-function indexKind(fn, indices, vertices) {
-  if (indices === null || indices === undefined) {
-    if (vertices % 3 !== 0) {
-      throw new RangeError(
-        `${fn}: without indices the vertices are consecutive triples, but there are ${vertices} (not a multiple of 3)`,
-      );
-    }
-    return 0;
-  }
-  const kind = INDEX_KINDS.get(indices.constructor);
-  if (!kind) {
-    throw new TypeError(`${fn}: indices must be a Uint32Array, Uint16Array, Uint8Array or Int32Array (or null), got ${typeName(indices)}`);
-  }
-  if (indices.length % 3 !== 0) {
-    throw new RangeError(`${fn}: indices has length ${indices.length}, not a multiple of 3 (3 per triangle)`);
-  }
-  return kind;
-}
-
-/** Parse {rule, depth, mode} into ABI codes. */
-function parseOptions(fn, opts) {
-  if (opts === undefined || opts === null) opts = {};
-  if (typeof opts !== 'object') throw new TypeError(`${fn}: options must be an object, got ${typeName(opts)}`);
-  const { rule = 'estimate', depth = 1, mode = 'direction' } = opts;
-  let ruleCode;
-  let ruleK = 0;
-  if (typeof rule === 'number') {
-    if (!(Number.isFinite(rule) && rule > 0)) throw new RangeError(`${fn}: a fixed rule (b/a) must be a positive finite number, got ${rule}`);
-    ruleCode = 7;
-    ruleK = rule;
-  } else if (typeof rule === 'string' && RULES.includes(rule.trim().toLowerCase())) {
-    ruleCode = RULES.indexOf(rule.trim().toLowerCase());
-  } else if (typeof rule === 'string' && rule.trim() !== '' && Number.isFinite(Number(rule)) && Number(rule) > 0) {
-    ruleCode = 7;
-    ruleK = Number(rule);
-  } else {
-    throw new RangeError(`${fn}: unknown normal-scale rule ${JSON.stringify(rule)}: expected one of ${RULES.join(', ')}, or a positive number`);
-  }
-  if (typeof depth !== 'number' || !(Number.isFinite(depth) && depth > 0)) {
-    throw new RangeError(`${fn}: depth must be a positive finite number, got ${depth}`);
-  }
-  const m = typeof mode === 'string' ? mode.trim().toLowerCase() : mode;
-  let modeCode;
-  if (m === 'direction' || m === 'm') modeCode = 0;
-  else if (m === 'vector' || m === 'b') modeCode = 1;
-  else throw new RangeError(`${fn}: unknown mode ${JSON.stringify(mode)}: expected "direction" (M) or "vector" (B)`);
-  return { ruleCode, ruleK, depth, modeCode, point: !!opts.point };
-}
-
-function splitArgs(indices, opts) {
-  // computeFrames(positions, uvs, opts) is allowed: indices omitted.
-  if (opts === undefined && indices !== null && indices !== undefined && !ArrayBuffer.isView(indices) && !Array.isArray(indices) && typeof indices === 'object') {
-    return [null, indices];
-  }
-  return [indices, opts];
-}
-
-/**
- * The argument checks that need no pass over the data (types, lengths):
- * index ranges and non-finite coordinates are checked by the core, in its
- * own pass (crates/texspace-wasm), with messages naming the triangle or
- * vertex.
- */
-function checkMesh(fn, positions, uvs, indices) {
-  checkFloat32(fn, 'positions', positions, 3);
-  checkFloat32(fn, 'uvs', uvs, 2);
-  const v = positions.length / 3;
-  if (uvs.length / 2 !== v) {
-    throw new RangeError(`${fn}: positions has ${v} vertices but uvs has ${uvs.length / 2}: need one texture coordinate per vertex`);
-  }
-  const kind = indexKind(fn, indices, v);
-  const ix = kind ? indices : null;
-  return { v, ix, kind, t: ix ? ix.length / 3 : v / 3 };
-}
-
 // ------------------------------------------------------------ wasm calls
 
 function wasmError() {
@@ -280,6 +169,13 @@ function wasmError() {
  */
 function withBuffers(fn, specs, body) {
   const W = core();
+  for (const s of specs) {
+    checkBytes(fn, s.what, s.bytes);
+    // An input that is a view of this module's memory (a meshBuffer's
+    // positions, a framesBuffer's frames) would detach when allocating
+    // grows the memory: it is copied out first.
+    if (s.input && s.input.buffer === W.memory.buffer) s.input = s.input.slice();
+  }
   const ptrs = [];
   try {
     for (const s of specs) {
@@ -300,57 +196,20 @@ function withBuffers(fn, specs, body) {
 /** The mesh's buffers for withBuffers: positions, uvs, indices (raw, of their own type). */
 function meshSpecs(positions, uvs, ix) {
   return [
-    { bytes: positions.byteLength, input: positions },
-    { bytes: uvs.byteLength, input: uvs },
-    { bytes: ix ? ix.byteLength : 0, input: ix },
+    { what: 'positions', bytes: positions.byteLength, input: positions },
+    { what: 'uvs', bytes: uvs.byteLength, input: uvs },
+    { what: 'indices', bytes: ix ? ix.byteLength : 0, input: ix },
   ];
 }
 
-/** The results leave wasm memory in one copy: into the caller's array, or a new one (slice). */
-function copyOut(view, into) {
-  if (!into) return view.slice();
-  into.set(view);
-  return into;
-}
-
-/**
- * \`opts.timings\` (an object, for profiling): each phase's milliseconds
- * (validate, copyIn, core, copyOut) are added to it. Returns a function
- * that closes the current phase under a name (a no-op without timings).
- */
-function timer(timings) {
-  if (!timings || typeof timings !== 'object') return () => {};
-  let t0 = performance.now();
-  return (phase) => {
-    const t1 = performance.now();
-    timings[phase] = (timings[phase] ?? 0) + (t1 - t0);
-    t0 = t1;
-  };
-}
-
-/**
- * Output arrays from \`opts.out\`, checked (type and length); a name left
- * out is null (a new array is made when the results are copied out).
- * \`sizes\` maps each name to [constructor, length].
- */
-function outputs(fn, out, sizes) {
-  if (out !== undefined && out !== null && typeof out !== 'object') throw new TypeError(`${fn}: out must be an object of typed arrays, got ${typeName(out)}`);
-  const r = {};
-  for (const [name, [T, n]] of Object.entries(sizes)) {
-    const a = out?.[name];
-    if (a === undefined || a === null) r[name] = null;
-    else if (!(a instanceof T)) throw new TypeError(`${fn}: out.${name} must be a ${T.name}, got ${typeName(a)}`);
-    else if (a.length !== n) throw new RangeError(`${fn}: out.${name} has length ${a.length}, needs ${n}`);
-    else r[name] = a;
-  }
-  return r;
-}
 
 /**
  * Texture frames of every triangle. With \`opts.out = {frames, status}\`
  * (a Float32Array of T·9, a Uint8Array of T; either may be left out) the
  * results are written there — e.g. a BufferAttribute's array — instead of
- * into new arrays.
+ * into new arrays. With \`opts.into\` (a \`framesBuffer(T)\`) they are
+ * computed straight into that buffer in WebAssembly memory, no copy out,
+ * and the result's arrays are its views.
  * @returns {{frames: Float32Array, status: Uint8Array, triangles: number}}
  */
 export function computeFrames(positions, uvs, indices, opts) {
@@ -359,9 +218,22 @@ export function computeFrames(positions, uvs, indices, opts) {
   const clock = timer(opts?.timings);
   const { v, ix, kind, t } = checkMesh(fn, positions, uvs, indices);
   const o = parseOptions(fn, opts);
+  R.checkOutInto(fn, opts);
+  const into = opts?.into ?? null;
+  if (into !== null) {
+    const b = R.intoTarget(fn, into, t);
+    clock('validate');
+    return withBuffers(fn, meshSpecs(positions, uvs, ix), ([pp, pu, pi]) => {
+      clock('copyIn');
+      const rc = W.ts_frames(pp, pu, v, pi, ix ? ix.length : 0, kind, o.ruleCode, o.ruleK, o.depth, o.modeCode, b.pf, b.ps);
+      if (rc !== 0) throw new RangeError(`${fn}: ${wasmError()}`);
+      clock('core');
+      return { frames: into.frames, status: into.status, triangles: t };
+    });
+  }
   const res = outputs(fn, opts?.out, { frames: [Float32Array, 9 * t], status: [Uint8Array, t] });
   clock('validate');
-  return withBuffers(fn, [...meshSpecs(positions, uvs, ix), { bytes: 36 * t }, { bytes: t }], ([pp, pu, pi, po, ps]) => {
+  return withBuffers(fn, [...meshSpecs(positions, uvs, ix), { what: 'the frames (36 bytes per triangle)', bytes: 36 * t }, { what: 'the status', bytes: t }], ([pp, pu, pi, po, ps]) => {
     clock('copyIn');
     const rc = W.ts_frames(pp, pu, v, pi, ix ? ix.length : 0, kind, o.ruleCode, o.ruleK, o.depth, o.modeCode, po, ps);
     if (rc !== 0) throw new RangeError(`${fn}: ${wasmError()}`);
@@ -383,20 +255,11 @@ export function transformLights(positions, uvs, indices, lights, opts) {
   const fn = 'transformLights';
   const clock = timer(opts?.timings);
   const { v, ix, kind, t } = checkMesh(fn, positions, uvs, indices);
-  checkFloat32(fn, 'lights', lights, 3);
-  checkFiniteLights(fn, lights);
   const o = parseOptions(fn, opts);
-  const n = lights.length / 3;
+  const n = checkLights(fn, lights, o.point);
   const res = outputs(fn, opts?.out, { directions: [Float32Array, 3 * t * n], status: [Uint8Array, t] });
-  if (!o.point) {
-    for (let i = 0; i < n; i++) {
-      if (lights[3 * i] === 0 && lights[3 * i + 1] === 0 && lights[3 * i + 2] === 0) {
-        throw new RangeError(`${fn}: lights: light ${i} is zero: a light direction must be non-zero`);
-      }
-    }
-  }
   clock('validate');
-  return withBuffers(fn, [...meshSpecs(positions, uvs, ix), { bytes: lights.byteLength, input: lights }, { bytes: 12 * t * n }, { bytes: t }], ([pp, pu, pi, pl, po, ps]) => {
+  return withBuffers(fn, [...meshSpecs(positions, uvs, ix), { what: 'lights', bytes: lights.byteLength, input: lights }, { what: 'the directions (12 bytes per triangle and light)', bytes: 12 * t * n }, { what: 'the status', bytes: t }], ([pp, pu, pi, pl, po, ps]) => {
     clock('copyIn');
     const rc = W.ts_lights(pp, pu, v, pi, ix ? ix.length : 0, kind, o.ruleCode, o.ruleK, o.depth, o.modeCode, pl, n, o.point ? 1 : 0, po, ps);
     if (rc !== 0) throw new RangeError(`${fn}: ${wasmError()}`);
@@ -434,7 +297,7 @@ export function vertexFrames(positions, uvs, indices, opts) {
   if (o.modeCode !== 0) throw new RangeError(`${fn}: per-vertex frames average the rows of M: mode must be "direction"`);
   const tri = !!opts?.triangles;
   clock('validate');
-  return withBuffers(fn, [...meshSpecs(positions, uvs, ix), { bytes: tri ? 36 * t : 0 }, { bytes: tri ? t : 0 }], ([pp, pu, pi, ptf, pts]) => {
+  return withBuffers(fn, [...meshSpecs(positions, uvs, ix), { what: 'the triangle frames (36 bytes per triangle)', bytes: tri ? 36 * t : 0 }, { what: 'the status', bytes: tri ? t : 0 }], ([pp, pu, pi, ptf, pts]) => {
     clock('copyIn');
     const rc = W.ts_vertex_frames(pp, pu, v, pi, ix ? ix.length : 0, kind, o.ruleCode, o.ruleK, o.depth, tri ? 1 : 0, ptf, pts);
     if (rc !== 0) throw new RangeError(`${fn}: ${wasmError()}`);
@@ -481,7 +344,7 @@ export function vertexRescaler(positions, uvs, indices, vf) {
   }
   const n = vf.vertices;
   const COLUMNS = RULES.length + 1; // the named rules, then fixed 1
-  const table = withBuffers(fn, [...meshSpecs(positions, uvs, ix), { bytes: vf.indices.byteLength, input: vf.indices }, { bytes: 4 * COLUMNS * n }], ([pp, pu, pi, pv, po]) => {
+  const table = withBuffers(fn, [...meshSpecs(positions, uvs, ix), { what: 'vf.indices', bytes: vf.indices.byteLength, input: vf.indices }, { what: 'the scale table (32 bytes per vertex)', bytes: 4 * COLUMNS * n }], ([pp, pu, pi, pv, po]) => {
     const rc = W.ts_vertex_scale_table(pp, pu, v, pi, ix ? ix.length : 0, kind, pv, n, po);
     if (rc !== 0) throw new RangeError(`${fn}: ${wasmError()}`);
     return new Float32Array(W.memory.buffer, po, COLUMNS * n).slice();
@@ -501,6 +364,26 @@ export function vertexRescaler(positions, uvs, indices, vf) {
   };
 }
 
+// ------------------------------------------------------------ resident buffers
+
+const R = residentApi({ core, wasmError });
+
+/**
+ * A buffer of \`triangles\` frames and status codes in WebAssembly memory,
+ * for \`computeFrames(…, { into })\`: results written there leave the
+ * memory in no copy. \`frames\` and \`status\` are live views (read the
+ * property again after another texspace call: a view made before the
+ * memory grew is detached); \`free()\` releases it.
+ */
+export const framesBuffer = R.framesBuffer;
+
+/**
+ * A mesh uploaded once into WebAssembly memory: \`computeFrames(opts)\` and
+ * \`transformLights(lights, opts)\` copy nothing in, and their results are
+ * views of buffers the mesh owns (or go \`into\` a framesBuffer, or \`out\`).
+ */
+export const meshBuffer = R.meshBuffer;
+
 // ------------------------------------------------------------ helpers in JS
 
 /**
@@ -512,6 +395,7 @@ export function anisotropy(frames) {
   if (!(frames instanceof Float32Array) || frames.length % 9 !== 0) {
     throw new TypeError('anisotropy: frames must be a Float32Array of T·9 floats');
   }
+  checkAttached('anisotropy', 'frames', frames);
   const t = frames.length / 9;
   const out = new Float32Array(t);
   for (let i = 0; i < t; i++) {

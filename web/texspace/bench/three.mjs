@@ -5,19 +5,15 @@
 // SIMD128, two instances of index.js), rounds alternating between the
 // contenders, medians of the rounds after one warm-up, with each call's
 // time split (the functions' own `timings`: validate = the JavaScript
-// argument checks; the core's checks are inside `core`).
+// argument checks; the core's checks are inside `core`). The no-copy paths
+// beside the copying ones: `into:` a framesBuffer (results computed in
+// WebAssembly memory, handed back as views: no copy out) and a meshBuffer
+// (the inputs uploaded once, before the rounds: no copy in either).
 //
 //   npm run build && node bench/three.mjs [SEGMENTS] [ROUNDS]
-import { SphereGeometry } from 'three';
+import { sphereFromArgs } from './sphere.mjs';
 
-const seg = Number(process.argv[2] ?? 1000);
-const rounds = Number(process.argv[3] ?? 5);
-const g = new SphereGeometry(1, seg, seg);
-const positions = g.attributes.position.array;
-const uvs = g.attributes.uv.array;
-const indices = g.index.array;
-const T = indices.length / 3;
-console.log(`three.js SphereGeometry(1, ${seg}, ${seg}): ${T.toLocaleString()} triangles, ${(positions.length / 3).toLocaleString()} vertices (${indices.constructor.name}); node ${process.version}`);
+const { geometry: g, positions, uvs, indices, T, rounds } = sphereFromArgs(5);
 
 const S = await import('../index.js?backend=scalar');
 const V = await import('../index.js?backend=simd128');
@@ -26,6 +22,7 @@ await V.init({ backend: 'simd128' });
 
 const frames = new Float32Array(9 * T);
 const status = new Uint8Array(T);
+const uploads = {}; // meshBuffer's one upload per build, ms
 const contenders = {
   'three.js computeTangents()': () => {
     g.computeTangents();
@@ -37,9 +34,16 @@ for (const [name, m] of [
 ]) {
   contenders[`computeFrames ${name}`] = (timings) => m.computeFrames(positions, uvs, indices, { timings });
   contenders[`computeFrames ${name}, out: arrays`] = (timings) => m.computeFrames(positions, uvs, indices, { timings, out: { frames, status } });
+  const fb = m.framesBuffer(T);
+  contenders[`computeFrames ${name}, into: framesBuffer`] = (timings) => m.computeFrames(positions, uvs, indices, { timings, into: fb });
+  const u0 = performance.now();
+  const mesh = m.meshBuffer(positions, uvs, indices);
+  uploads[name] = performance.now() - u0;
+  contenders[`meshBuffer ${name}: computeFrames() (inputs resident, views out)`] = (timings) => mesh.computeFrames({ timings });
   contenders[`vertexFrames ${name}`] = (timings) => m.vertexFrames(positions, uvs, indices, { timings });
 }
 
+const cold = {}; // the warm-up round: each call's first, on fresh memory (page faults) and before V8's optimising tier
 const runs = Object.fromEntries(Object.keys(contenders).map((k) => [k, []]));
 for (let r = 0; r <= rounds; r++) {
   for (const [name, f] of Object.entries(contenders)) {
@@ -48,6 +52,7 @@ for (let r = 0; r <= rounds; r++) {
     f(timings);
     timings.total = performance.now() - t0;
     if (r > 0) runs[name].push(timings);
+    else cold[name] = timings.total;
   }
 }
 const med = (list, k) => {
@@ -61,5 +66,6 @@ for (const [name, list] of Object.entries(runs)) {
   const ns = (ms) => ((ms * 1e6) / T).toFixed(1);
   const parts = name.startsWith('three') ? '' : ` = validate ${ns(med(list, 'validate'))} + copy in ${ns(med(list, 'copyIn'))} + core ${ns(med(list, 'core'))} + copy out ${ns(med(list, 'copyOut'))}`;
   const spread = list.map((x) => ns(x.total)).join(', ');
-  console.log(`${name}: ${ns(total)} ns${parts}  (${(three / total).toFixed(1)}×; rounds ${spread})`);
+  console.log(`${name}: ${ns(total)} ns${parts}  (${(three / total).toFixed(1)}×; rounds ${spread}; first call ${ns(cold[name])})`);
 }
+for (const [name, ms] of Object.entries(uploads)) console.log(`meshBuffer ${name} upload (once, before the rounds): ${((ms * 1e6) / T).toFixed(1)} ns`);
