@@ -92,9 +92,6 @@ const SHARED: u8 = u8::MAX - 1;
 const NO_CORNERS: u8 = 0;
 const ONE_FAN: u8 = 1;
 const EXACT: u8 = 2;
-/// Triangles whose key states are touched (loaded, in one burst of
-/// independent reads) before their corners are added.
-const TOUCH: usize = 256;
 /// At most this many parts (part numbers are bytes below [`SHARED`]).
 const MAX_PARTS: usize = 64;
 
@@ -328,17 +325,6 @@ impl<S: Real> States<S> {
     unsafe fn at<'a>(self, k: u32) -> &'a mut KeyState<S> {
         &mut *self.0.add(k as usize)
     }
-
-    /// Read key `k`'s flags (to bring its state into the cache).
-    ///
-    /// # Safety
-    /// As [`States::at`].
-    #[inline(always)]
-    #[allow(unsafe_code)]
-    unsafe fn peek(self, k: u32) -> u8 {
-        let s = self.0.add(k as usize);
-        (*s).flags ^ ((*s).acc.w == zero::<S>()) as u8
-    }
 }
 
 /// `v[..n]`, every element `x` beyond the old length (the rest is
@@ -392,34 +378,17 @@ fn part<S: Real>(mesh: &MeshView<S>, src: &Source<S>, cls: &Classes, first: usiz
         let n = CHUNK.min(end - t0);
         sum = merge(sum, ch.load(mesh, src, cls, t0, n)?);
         let owned = |key: u32| own.is_none_or(|o| o[key as usize].load(Relaxed) == p);
-        for (tb, gb) in ch.tris[..n].chunks(TOUCH).zip(ch.groups[..n].chunks(TOUCH)) {
-            // The states of the next triangles' keys, loaded together: the
-            // loads are independent, so their cache misses overlap, and the
-            // adds below find the states in the cache.
-            let mut touched = 0u8;
-            for tr in tb {
-                for &key in &tr.keys {
-                    if owned(key) {
-                        // SAFETY: as below.
-                        #[allow(unsafe_code)]
-                        let f = unsafe { states.peek(key) };
-                        touched ^= f;
-                    }
-                }
-            }
-            core::hint::black_box(touched);
-            for (tr, &g) in tb.iter().zip(gb) {
-                for k in 0..3 {
-                    let key = tr.keys[k];
-                    if owned(key) {
-                        // SAFETY: this part owns `key` (or is the only part): no
-                        // other thread touches its state during this stage.
-                        #[allow(unsafe_code)]
-                        let st = unsafe { states.at(key) };
-                        st.add(tr, g, k, key);
-                    } else {
-                        shared.push((*tr, g, k as u8));
-                    }
+        for (tr, &g) in ch.tris[..n].iter().zip(&ch.groups[..n]) {
+            for k in 0..3 {
+                let key = tr.keys[k];
+                if owned(key) {
+                    // SAFETY: this part owns `key` (or is the only part): no
+                    // other thread touches its state during this stage.
+                    #[allow(unsafe_code)]
+                    let st = unsafe { states.at(key) };
+                    st.add(tr, g, k, key);
+                } else {
+                    shared.push((*tr, g, k as u8));
                 }
             }
         }
