@@ -15,6 +15,7 @@ mod npy_fuzz;
 mod plot;
 mod procedural;
 mod publish;
+mod ranks;
 mod relight;
 mod relight_camera;
 mod relight_normal;

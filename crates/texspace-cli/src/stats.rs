@@ -44,61 +44,10 @@ pub struct StatsArgs {
 /// Percentiles reported for every distribution.
 pub const PERCENTILES: [f64; 9] = [0.0, 1.0, 5.0, 25.0, 50.0, 75.0, 95.0, 99.0, 100.0];
 
-/// Nearest-rank percentiles of `v` (reordered in place: each rank found
-/// by selection on what lies above the previous one, O(n) rather than a
-/// sort; the same values a sort gives); empty gives zeros.
-pub fn percentiles(v: &mut [f64]) -> Vec<f64> {
-    ranks(v, &PERCENTILES)
-}
-
-/// `f64::total_cmp`'s order as an integer key (and back): integer
-/// comparisons select several times faster than `total_cmp`.
-fn key(x: f64) -> i64 {
-    let b = x.to_bits() as i64;
-    b ^ (((b >> 63) as u64) >> 1) as i64
-}
-
-fn unkey(k: i64) -> f64 {
-    f64::from_bits((k ^ (((k >> 63) as u64) >> 1) as i64) as u64)
-}
-
-/// Nearest-rank values of `v` at the ascending percentages `at`.
-fn ranks(v: &mut [f64], at: &[f64]) -> Vec<f64> {
-    if v.is_empty() {
-        return vec![0.0; at.len()];
-    }
-    let n = v.len();
-    let mut keys: Vec<i64> = v.iter().map(|&x| key(x)).collect();
-    let idx: Vec<usize> = at.iter().map(|&p| (((p / 100.0) * (n - 1) as f64).round() as usize).min(n - 1)).collect();
-    let mut out = vec![0i64; at.len()];
-    select_ranks(&mut keys, 0, &idx, &mut out);
-    out.into_iter().map(unkey).collect()
-}
-
-/// The values of rank `ranks[i]` (ascending, within `base..base + keys.len()`)
-/// into `out[i]`: the middle rank selected first, then the ranks below it
-/// in the part below and those above in the part above, so each selection
-/// runs on a shrinking part (about 2.5 passes over the data for the nine
-/// percentiles, against one sort).
-fn select_ranks(keys: &mut [i64], base: usize, ranks: &[usize], out: &mut [i64]) {
-    if ranks.is_empty() {
-        return;
-    }
-    let mid = ranks.len() / 2;
-    let m = ranks[mid] - base;
-    let (lo, x, hi) = keys.select_nth_unstable(m);
-    let x = *x;
-    let below = ranks[..mid].iter().take_while(|&&r| r - base < m).count();
-    let above = mid + 1 + ranks[mid + 1..].iter().take_while(|&&r| r - base == m).count();
-    out[below..above].iter_mut().for_each(|o| *o = x);
-    let (out_lo, rest) = out.split_at_mut(below);
-    select_ranks(lo, base, &ranks[..below], out_lo);
-    select_ranks(hi, base + m + 1, &ranks[above..], &mut rest[above - below..]);
-}
-
-/// The nearest-rank median.
-fn median(v: &mut [f64]) -> f64 {
-    ranks(v, &[50.0])[0]
+/// Nearest-rank [`PERCENTILES`] of `v` (the values a sort gives, found
+/// without reordering `v`: [`crate::ranks`]); empty gives zeros.
+pub fn percentiles(v: &[f64]) -> Vec<f64> {
+    crate::ranks::percentiles_of(v, &PERCENTILES).unwrap_or_else(|| vec![0.0; PERCENTILES.len()])
 }
 
 const RULES: [(&str, NormalScale); 7] = [
@@ -124,94 +73,131 @@ pub struct Fact {
     pub anisotropy: f64,
 }
 
-/// Per-triangle facts the report and the pictures share.
+/// Per-triangle facts the report and the pictures share, and the
+/// whole-mesh figures computed from them.
 pub struct TriangleFacts {
     pub analysis: Vec<Fact>,
-    /// `b/a` under each of [`RULES`] (f64), of the ok triangles in order.
-    pub scales: Vec<Vec<f64>>,
-    /// Twice the UV area, |Δ|.
-    pub uv_area2: Vec<f64>,
     /// UV area below the near-degenerate threshold.
     pub near_degenerate: Vec<bool>,
+    /// The nearest-rank median of twice the UV area, |Δ|, over every triangle.
+    pub median_uv_area2: f64,
+    /// [`PERCENTILES`] of the anisotropy, then of `b/a` under each of
+    /// [`RULES`] (f64), over the ok triangles; `None` when none is ok.
+    pub distributions: Vec<Option<Vec<f64>>>,
+    /// The edge topology over welded positions.
+    pub topology: texspace_mesh::Topology,
 }
 
-/// Triangles per call of the batch engine (bounded scratch for its frames).
-const RANGE: usize = 1 << 16;
+/// Triangles per task: the batch engine's statuses of a task and its f64
+/// analysis run on one thread, while the scratch frames are in cache.
+const TASK: usize = 1 << 14;
 
-/// Every triangle's status from the batch engine (the one `texspace
-/// frames` runs, so both commands count alike), a range at a time (the
-/// frames themselves are not kept).
-fn statuses<S: Real>(view: &MeshView<S>, t: usize, opts: &BatchOptions) -> Result<Vec<Status>> {
-    let mut st = vec![Status::OK; t];
-    let mut buf = vec![[[S::from_f64(0.0); 3]; 3]; t.min(RANGE)];
-    for first in (0..t).step_by(RANGE) {
-        let n = (t - first).min(RANGE);
-        batch::frames_range(view, opts, first, &mut buf[..n], &mut st[first..first + n])?;
-    }
-    Ok(st)
+/// The statuses of triangles `first..first + st.len()` from the batch
+/// engine (the one `texspace frames` runs, so both commands count alike),
+/// on the calling thread, through `buf` (the frames are not kept).
+fn decide<S: Real>(view: &MeshView<S>, first: usize, buf: &mut Vec<[[S; 3]; 3]>, st: &mut [Status]) -> Result<()> {
+    buf.resize(st.len(), [[S::from_f64(0.0); 3]; 3]);
+    let opts = BatchOptions { threads: Some(1), ..Default::default() };
+    batch::frames_range(view, &opts, first, &mut buf[..st.len()], st)?;
+    Ok(())
+}
+
+/// `Δ < 0` as the kernel computes it, in `S`.
+fn mirrored_as<S: Real>(c: [[f32; 2]; 3]) -> bool {
+    let c = c.map(|v| v.map(|x| S::from_f64(f64::from(x))));
+    let d0 = [c[1][0] - c[0][0], c[1][1] - c[0][1]];
+    let d1 = [c[2][0] - c[1][0], c[2][1] - c[1][1]];
+    d0[0] * d1[1] - d1[0] * d0[1] < S::from_f64(0.0)
+}
+
+/// One task's outputs: per-triangle facts and the keys of the nine
+/// distributions: the anisotropy and each rule's `b/a` (absent where the
+/// triangle is not ok), and twice the UV area.
+struct Task<'a> {
+    first: usize,
+    facts: &'a mut [Fact],
+    columns: Vec<&'a mut [u64]>,
 }
 
 /// Analyse every triangle (f64), the status and `Δ < 0` of each decided
-/// in `precision` (the counts of [`crate::counts`]) by the batch engine.
+/// in `precision` (the counts of [`crate::counts`]) by the batch engine,
+/// with the edge topology alongside and the distributions' percentiles.
 pub fn facts(m: &texspace_mesh::Mesh, near: f64, threads: Option<usize>, precision: crate::frames::Precision) -> Result<TriangleFacts> {
+    use crate::frames::Precision;
     use rayon::prelude::*;
-    let opts = BatchOptions { threads, ..Default::default() };
     let t = m.indices.len();
-    let decided = match precision {
-        crate::frames::Precision::F32 => statuses(&MeshView { positions: &m.positions, uvs: &m.uvs, indices: Some(&m.indices) }, t, &opts)?,
-        crate::frames::Precision::F64 => {
-            let p: Vec<[f64; 3]> = m.positions.iter().map(|v| v.map(f64::from)).collect();
-            let c: Vec<[f64; 2]> = m.uvs.iter().map(|v| v.map(f64::from)).collect();
-            statuses(&MeshView { positions: &p, uvs: &c, indices: Some(&m.indices) }, t, &opts)?
-        }
+    let wide = match precision {
+        Precision::F32 => None,
+        Precision::F64 => Some((m.positions.iter().map(|v| v.map(f64::from)).collect::<Vec<_>>(), m.uvs.iter().map(|v| v.map(f64::from)).collect::<Vec<_>>())),
     };
-    // Δ < 0 as the kernel computes it, in the chosen precision.
-    let mirrored_in = |tri: &[u32; 3]| -> bool {
-        let c = tri.map(|i| m.uvs[i as usize]);
-        match precision {
-            crate::frames::Precision::F32 => {
-                let d0 = [c[1][0] - c[0][0], c[1][1] - c[0][1]];
-                let d1 = [c[2][0] - c[1][0], c[2][1] - c[1][1]];
-                d0[0] * d1[1] - d1[0] * d0[1] < 0.0
-            }
-            crate::frames::Precision::F64 => {
-                let c = c.map(|v| v.map(f64::from));
-                let d0 = [c[1][0] - c[0][0], c[1][1] - c[0][1]];
-                let d1 = [c[2][0] - c[1][0], c[2][1] - c[1][1]];
-                d0[0] * d1[1] - d1[0] * d0[1] < 0.0
-            }
+    let mut analysis = vec![Fact::default(); t];
+    // The distributions as order-preserving keys ([`crate::ranks::key`]).
+    let mut columns: Vec<Vec<u64>> = (0..=RULES.len() + 1).map(|_| vec![0; t]).collect();
+    let mut col_chunks: Vec<_> = columns.iter_mut().map(|c| c.chunks_mut(TASK)).collect();
+    let tasks: Vec<Task> = analysis
+        .chunks_mut(TASK)
+        .enumerate()
+        .map(|(i, facts)| Task { first: i * TASK, facts, columns: col_chunks.iter_mut().map(|c| c.next().expect("as long")).collect() })
+        .collect();
+    drop(col_chunks);
+    use crate::ranks::{key, Extent};
+    let run = |task: Task, bufs: &mut (Vec<[[f32; 3]; 3]>, Vec<[[f64; 3]; 3]>, Vec<Status>)| -> Result<[Extent; RULES.len() + 2]> {
+        let n = task.facts.len();
+        let st = &mut bufs.2;
+        st.resize(n, Status::OK);
+        match &wide {
+            None => decide(&MeshView { positions: &m.positions, uvs: &m.uvs, indices: Some(&m.indices) }, task.first, &mut bufs.0, &mut st[..n])?,
+            Some((p, c)) => decide(&MeshView { positions: p, uvs: c, indices: Some(&m.indices) }, task.first, &mut bufs.1, &mut st[..n])?,
         }
-    };
-    // The f64 analysis, triangle by triangle in parallel, kept compact.
-    struct Row {
-        fact: Fact,
-        scales: [f64; 7],
-        uv_area2: f64,
-    }
-    let row = |k: usize| -> Row {
-        let tri = m.indices[k];
-        let p = tri.map(|i| m.positions[i as usize].map(f64::from));
-        let c = tri.map(|i| m.uvs[i as usize].map(f64::from));
-        let a = analyze(&p, &c, ISOTROPY_TOLERANCE);
-        // f64 has the numbers only where it finds the triangle ok (a
-        // triangle degenerate in f64 and not in f32 has not been seen:
-        // f32's threshold is 5e8 times coarser).
-        let status = if a.status.is_ok() { decided[k] } else { a.status };
-        let fact = Fact { status, mirrored: status.is_ok() && mirrored_in(&tri), isotropic: a.isotropic, anisotropy: a.anisotropy };
-        let [x, y, z] = c;
-        let uv_area2 = ((y[0] - x[0]) * (z[1] - y[1]) - (z[0] - y[0]) * (y[1] - x[1])).abs();
-        Row { fact, scales: RULES.map(|(_, r)| a.normal_scales.get(r)), uv_area2 }
+        let Task { first, facts, mut columns } = task;
+        let mut ext = [Extent::default(); RULES.len() + 2];
+        for i in 0..n {
+            let tri = m.indices[first + i];
+            let c32 = tri.map(|v| m.uvs[v as usize]);
+            let p = tri.map(|v| m.positions[v as usize].map(f64::from));
+            let c = c32.map(|v| v.map(f64::from));
+            let a = analyze(&p, &c, ISOTROPY_TOLERANCE);
+            // f64 has the numbers only where it finds the triangle ok (a
+            // triangle degenerate in f64 and not in f32 has not been seen:
+            // f32's threshold is 5e8 times coarser).
+            let status = if a.status.is_ok() { st[i] } else { a.status };
+            let ok = status.is_ok();
+            let mirrored = ok
+                && match precision {
+                    Precision::F32 => mirrored_as::<f32>(c32),
+                    Precision::F64 => mirrored_as::<f64>(c32),
+                };
+            facts[i] = Fact { status, mirrored, isotropic: a.isotropic, anisotropy: a.anisotropy };
+            let [x, y, z] = c;
+            let uv_area2 = ((y[0] - x[0]) * (z[1] - y[1]) - (z[0] - y[0]) * (y[1] - x[1])).abs();
+            let absent = |x: f64| if ok { key(x) } else { crate::ranks::ABSENT };
+            let mut put = |j: usize, k: u64| {
+                columns[j][i] = k;
+                ext[j].add(k);
+            };
+            put(0, absent(a.anisotropy));
+            for (j, (_, r)) in RULES.iter().enumerate() {
+                put(j + 1, absent(a.normal_scales.get(*r)));
+            }
+            put(RULES.len() + 1, key(uv_area2));
+        }
+        Ok(ext)
     };
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).build()?;
-    let rows: Vec<Row> = pool.install(|| (0..t).into_par_iter().with_min_len(4096).map(row).collect());
-    let analysis: Vec<Fact> = rows.iter().map(|r| r.fact).collect();
-    let scales = (0..RULES.len()).map(|j| rows.iter().filter(|r| r.fact.status.is_ok()).map(|r| r.scales[j]).collect()).collect();
-    let uv_area2: Vec<f64> = rows.iter().map(|r| r.uv_area2).collect();
-    drop(rows);
-    let mut sorted = uv_area2.clone();
-    let median = median(&mut sorted);
-    let near_degenerate = uv_area2.iter().map(|&a| a < near * median).collect();
-    Ok(TriangleFacts { analysis, scales, uv_area2, near_degenerate })
+    // The topology (one thread) beside the analysis (the others, and this
+    // one once the topology is done).
+    let (topology, ext) = pool.install(|| rayon::join(|| m.topology(), || tasks.into_par_iter().map_init(Default::default, |b, task| run(task, b)).collect::<Result<Vec<_>>>()));
+    drop(wide);
+    let ext = ext?.into_iter().fold([Extent::default(); RULES.len() + 2], |a, b| std::array::from_fn(|j| a[j].merge(b[j])));
+    let mut distributions: Vec<Option<Vec<f64>>> = pool.install(|| {
+        columns.par_iter().zip(ext).enumerate().map(|(j, (c, e))| crate::ranks::percentiles_of_keys(c, e, if j <= RULES.len() { &PERCENTILES } else { &[50.0] })).collect()
+    });
+    let median_uv_area2 = distributions.pop().flatten().map_or(0.0, |p| p[0]);
+    // Below the threshold: keys order as the values do.
+    let below = key(near * median_uv_area2);
+    let near_degenerate = columns[RULES.len() + 1].iter().map(|&k| k < below).collect();
+    drop(columns);
+    Ok(TriangleFacts { analysis, near_degenerate, median_uv_area2, distributions, topology })
 }
 
 /// The report as JSON (the text form is printed from it).
@@ -224,32 +210,21 @@ pub fn report(path: &std::path::Path, loaded: &LoadedMesh, f: &TriangleFacts, ar
     let mirrored = counts.mirrored;
     let isotropic = ok.iter().filter(|x| x.isotropic).count();
     let frac = |n: usize, d: usize| if d == 0 { 0.0 } else { n as f64 / d as f64 };
-    // The distributions' percentiles side by side (each an O(n) selection).
-    let (topo, (aniso, scales)) = rayon::join(
-        || m.topology(),
-        || {
-            use rayon::prelude::*;
-            let aniso: Vec<f64> = ok.iter().map(|x| x.anisotropy).collect();
-            let mut lists: Vec<Vec<f64>> = std::iter::once(aniso).chain(f.scales.iter().cloned()).collect();
-            let ps: Vec<(bool, Vec<f64>)> = lists.par_iter_mut().map(|v| (v.is_empty(), percentiles(v))).collect();
-            let mut ps = ps.into_iter();
-            (ps.next().expect("anisotropy"), ps.collect::<Vec<_>>())
-        },
-    );
+    let topo = &f.topology;
     // No ok triangle: every percentile is null ("n/a"), not 0.
-    let pct = |(empty, p): (bool, Vec<f64>)| {
+    let pct = |p: &Option<Vec<f64>>| {
         let mut o = serde_json::Map::new();
-        for (q, x) in PERCENTILES.iter().zip(p) {
-            o.insert(format!("p{}", *q as u32), if empty { Value::Null } else { json!(x) });
+        for (i, q) in PERCENTILES.iter().enumerate() {
+            o.insert(format!("p{}", *q as u32), p.as_ref().map_or(Value::Null, |p| json!(p[i])));
         }
         Value::Object(o)
     };
+    let aniso = pct(&f.distributions[0]);
     let mut rules = serde_json::Map::new();
-    for ((name, _), p) in RULES.iter().zip(scales) {
+    for ((name, _), p) in RULES.iter().zip(&f.distributions[1..]) {
         rules.insert((*name).into(), pct(p));
     }
-    let mut sorted = f.uv_area2.clone();
-    let median_area = median(&mut sorted) / 2.0;
+    let median_area = f.median_uv_area2 / 2.0;
     json!({
         "file": path.display().to_string(),
         "format": format!("{:?}", loaded.format).to_lowercase(),
@@ -271,7 +246,7 @@ pub fn report(path: &std::path::Path, loaded: &LoadedMesh, f: &TriangleFacts, ar
         "mirrored_if_v_flipped": ok.len() - mirrored,
         "isotropic": isotropic,
         "isotropic_fraction": frac(isotropic, ok.len()),
-        "anisotropy": pct(aniso),
+        "anisotropy": aniso,
         "normal_scale": Value::Object(rules),
         "edges": topo.edges,
         "uv_seam_edges": topo.uv_seam_edges.len(),
@@ -406,10 +381,9 @@ mod tests {
             let mut sorted = v.clone();
             sorted.sort_by(|a, b| a.total_cmp(b));
             let want: Vec<u64> = PERCENTILES.iter().map(|&p| sorted[(((p / 100.0) * (n - 1) as f64).round() as usize).min(n - 1)].to_bits()).collect();
-            let got: Vec<u64> = percentiles(&mut v.clone()).iter().map(|x| x.to_bits()).collect();
+            let got: Vec<u64> = percentiles(&v).iter().map(|x| x.to_bits()).collect();
             assert_eq!(got, want, "n = {n}");
-            assert_eq!(median(&mut v.clone()).to_bits(), want[4]);
         }
-        assert_eq!(percentiles(&mut []), vec![0.0; PERCENTILES.len()]);
+        assert_eq!(percentiles(&[]), vec![0.0; PERCENTILES.len()]);
     }
 }

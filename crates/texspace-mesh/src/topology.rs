@@ -42,75 +42,83 @@ impl Mesh {
             .len()
             .min(self.uvs.len())
             .min(self.position_ids.len());
-        // (lo id, hi id, uv at lo, uv at hi), sorted. Sorted by a counting
-        // sort on the lo id (dense: ids are 0..max), then each lo id's few
-        // sides by a small sort: O(sides), the order of a full sort.
+        // Each side as (hi id, vertex at lo, vertex at hi) in the bucket of
+        // its lo id: a counting sort on the lo id (dense: ids are 0..max),
+        // then each bucket's few sides sorted by the hi id. O(sides), 12
+        // bytes a side; the texture coordinates are compared only within
+        // an edge's group.
         let uvkey = |v: u32| self.uvs[v as usize].map(|c| if c == 0.0 { 0 } else { c.to_bits() });
         let valid = |tri: &&[u32; 3]| tri.iter().all(|&i| (i as usize) < n);
+        // (lo id, hi id, vertex at lo, vertex at hi); `None` when collapsed.
         let side = |tri: &[u32; 3], k: usize| {
             let (a, b) = (tri[k], tri[(k + 1) % 3]);
             let (pa, pb) = (self.position_ids[a as usize], self.position_ids[b as usize]);
-            (pa, pb, a, b)
+            match pa.cmp(&pb) {
+                std::cmp::Ordering::Equal => None,
+                std::cmp::Ordering::Less => Some((pa, pb, a, b)),
+                std::cmp::Ordering::Greater => Some((pb, pa, b, a)),
+            }
         };
-        let ids = self.position_ids[..n].iter().copied().max().map_or(0, |m| m as usize + 1);
-        let mut start = vec![0usize; ids + 1];
+        let ids = self.position_ids[..n]
+            .iter()
+            .copied()
+            .max()
+            .map_or(0, |m| m as usize + 1);
+        // `end[lo]`: first the count of lo's sides, then (prefix sums) where
+        // its bucket begins, then (after the scatter) where it ends.
+        let mut end = vec![0usize; ids];
         let mut collapsed = 0;
         for tri in self.indices.iter().filter(valid) {
             for k in 0..3 {
-                let (pa, pb, _, _) = side(tri, k);
-                match pa.cmp(&pb) {
-                    std::cmp::Ordering::Equal => collapsed += 1,
-                    _ => start[pa.min(pb) as usize + 1] += 1,
+                match side(tri, k) {
+                    None => collapsed += 1,
+                    Some((lo, ..)) => end[lo as usize] += 1,
                 }
             }
         }
-        for i in 0..ids {
-            start[i + 1] += start[i];
+        let mut total = 0;
+        for e in end.iter_mut() {
+            (*e, total) = (total, total + *e);
         }
-        let mut sides: Vec<(u32, u32, [u32; 2], [u32; 2])> = vec![(0, 0, [0; 2], [0; 2]); start[ids]];
-        let mut at = start.clone();
+        let mut sides: Vec<(u32, u32, u32)> = vec![(0, 0, 0); total];
         for tri in self.indices.iter().filter(valid) {
             for k in 0..3 {
-                let (pa, pb, a, b) = side(tri, k);
-                let s = match pa.cmp(&pb) {
-                    std::cmp::Ordering::Equal => continue,
-                    std::cmp::Ordering::Less => (pa, pb, uvkey(a), uvkey(b)),
-                    std::cmp::Ordering::Greater => (pb, pa, uvkey(b), uvkey(a)),
-                };
-                sides[at[s.0 as usize]] = s;
-                at[s.0 as usize] += 1;
+                if let Some((lo, hi, a, b)) = side(tri, k) {
+                    let at = &mut end[lo as usize];
+                    sides[*at] = (hi, a, b);
+                    *at += 1;
+                }
             }
-        }
-        drop(at);
-        for w in start.windows(2) {
-            sides[w[0]..w[1]].sort_unstable();
         }
         let mut topo = Topology {
             collapsed_sides: collapsed,
             ..Topology::default()
         };
-        let mut i = 0;
-        while i < sides.len() {
-            let (a, b) = (sides[i].0, sides[i].1);
-            let mut j = i + 1;
-            while j < sides.len() && sides[j].0 == a && sides[j].1 == b {
-                j += 1;
-            }
-            topo.edges += 1;
-            let group = &sides[i..j];
-            match group.len() {
-                1 => topo.boundary_edges.push([a, b]),
-                len => {
-                    if len > 2 {
-                        topo.non_manifold_edges.push([a, b]);
-                    }
-                    // Sorted, so the group is uniform iff first == last.
-                    if group[0] != group[len - 1] {
-                        topo.uv_seam_edges.push([a, b]);
+        let mut begin = 0;
+        for (lo, &stop) in end.iter().enumerate() {
+            let bucket = &mut sides[begin..stop];
+            begin = stop;
+            bucket.sort_unstable_by_key(|s| s.0);
+            let lo = lo as u32;
+            for group in bucket.chunk_by(|x, y| x.0 == y.0) {
+                let (hi, a0, b0) = group[0];
+                topo.edges += 1;
+                match group.len() {
+                    1 => topo.boundary_edges.push([lo, hi]),
+                    len => {
+                        if len > 2 {
+                            topo.non_manifold_edges.push([lo, hi]);
+                        }
+                        let same = |v: u32, w: u32| v == w || uvkey(v) == uvkey(w);
+                        if !group[1..]
+                            .iter()
+                            .all(|&(_, a, b)| same(a, a0) && same(b, b0))
+                        {
+                            topo.uv_seam_edges.push([lo, hi]);
+                        }
                     }
                 }
             }
-            i = j;
         }
         topo
     }
