@@ -92,6 +92,31 @@ pub fn percentiles_of_keys(keys: &[u64], e: Extent, at: &[f64]) -> Option<Vec<f6
     Some(out.into_iter().map(unkey).collect())
 }
 
+/// How many of `keys` fall in each of `bins` bins. Four interleaved
+/// counters per bin, so that runs of keys in one bin (a smooth mesh's
+/// neighbouring triangles) do not wait on one counter's store.
+fn histogram(keys: &[u64], bins: usize, bin: impl Fn(u64) -> usize) -> Vec<usize> {
+    let mut hist = vec![0usize; bins];
+    // u32 counters, each block short enough not to overflow them.
+    let mut lanes = vec![[0u32; 4]; bins];
+    for block in keys.chunks(1 << 31) {
+        let mut quads = block.chunks_exact(4);
+        for q in &mut quads {
+            for (j, &k) in q.iter().enumerate() {
+                lanes[bin(k)][j] += 1;
+            }
+        }
+        for &k in quads.remainder() {
+            lanes[bin(k)][0] += 1;
+        }
+        for (h, l) in hist.iter_mut().zip(lanes.iter_mut()) {
+            *h += l.iter().map(|&c| c as usize).sum::<usize>();
+            *l = [0; 4];
+        }
+    }
+    hist
+}
+
 /// `out[i]` = the key of rank `ranks[i]` (ascending) among the keys of
 /// `keys` within `lo..=hi` (the others are absent).
 fn select(keys: &[u64], lo: u64, hi: u64, ranks: &[usize], out: &mut [u64]) {
@@ -111,10 +136,7 @@ fn select(keys: &[u64], lo: u64, hi: u64, ranks: &[usize], out: &mut [u64]) {
             (d >> shift) as usize
         }
     };
-    let mut hist = vec![0usize; bins + 1];
-    for &k in keys {
-        hist[bin(k)] += 1;
-    }
+    let hist = histogram(keys, bins + 1, bin);
     // Each rank's bin and its rank within the bin.
     let mut want: Vec<(usize, usize)> = Vec::with_capacity(ranks.len());
     let (mut b, mut below) = (0usize, 0usize);

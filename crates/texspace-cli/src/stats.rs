@@ -170,14 +170,18 @@ pub fn facts(m: &texspace_mesh::Mesh, near: f64, threads: Option<usize>, precisi
             facts[i] = Fact { status, mirrored, isotropic: a.isotropic, anisotropy: a.anisotropy };
             let [x, y, z] = c;
             let uv_area2 = ((y[0] - x[0]) * (z[1] - y[1]) - (z[0] - y[0]) * (y[1] - x[1])).abs();
-            let absent = |x: f64| if ok { key(x) } else { crate::ranks::ABSENT };
+            let mut values = [a.anisotropy; RULES.len() + 1];
+            for (v, (_, r)) in values[1..].iter_mut().zip(RULES) {
+                *v = a.normal_scales.get(r);
+            }
             let mut put = |j: usize, k: u64| {
                 columns[j][i] = k;
                 ext[j].add(k);
             };
-            put(0, absent(a.anisotropy));
-            for (j, (_, r)) in RULES.iter().enumerate() {
-                put(j + 1, absent(a.normal_scales.get(*r)));
+            if ok {
+                values.iter().enumerate().for_each(|(j, &x)| put(j, key(x)));
+            } else {
+                (0..values.len()).for_each(|j| put(j, crate::ranks::ABSENT));
             }
             put(RULES.len() + 1, key(uv_area2));
         }
