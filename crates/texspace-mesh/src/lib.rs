@@ -52,6 +52,7 @@ mod mikk;
 mod mtl;
 mod obj;
 mod ply;
+mod stream;
 mod topology;
 mod uri;
 
@@ -71,8 +72,8 @@ pub use gltf_write::{
     CustomAttribute, ExtraAttributes,
 };
 pub use mesh::{Mesh, Primitive, ReadOptions};
-pub use obj::read_obj;
-pub use ply::read_ply;
+pub use obj::{read_obj, read_obj_from};
+pub use ply::{read_ply, read_ply_from};
 pub use topology::Topology;
 
 /// A mesh file format this crate reads.
@@ -119,15 +120,33 @@ pub fn detect_format(bytes: &[u8], path: &Path) -> Option<Format> {
 /// ([`MeshError::Unsupported`]), or whatever the format's reader reports.
 pub fn read_mesh(path: &Path, opts: &ReadOptions) -> Result<Mesh, MeshError> {
     let file = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| MeshError::Io {
+    let io = |source| MeshError::Io {
         file: file.clone(),
         action: "cannot read",
         source,
-    })?;
-    match detect_format(&bytes, path) {
-        Some(Format::Obj) => read_obj(&bytes, &file, opts),
-        Some(Format::Ply) => read_ply(&bytes, &file, opts),
+    };
+    let mut f = std::fs::File::open(path).map_err(io)?;
+    // The first bytes tell the format; OBJ and PLY are then parsed as the
+    // rest is read (a regular file's length bounds a PLY's counts).
+    let mut head = [0u8; 8];
+    let mut n = 0;
+    while n < head.len() {
+        match f.read(&mut head[n..]) {
+            Ok(0) => break,
+            Ok(k) => n += k,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(io(e)),
+        }
+    }
+    let total = f.metadata().ok().filter(|m| m.is_file()).map(|m| m.len());
+    let rest = (&head[..n]).chain(f);
+    match detect_format(&head[..n], path) {
+        Some(Format::Obj) => read_obj_from(rest, total, &file, opts),
+        Some(Format::Ply) => read_ply_from(rest, total, &file, opts),
         Some(Format::Gltf) => {
+            let mut bytes = Vec::new();
+            let mut rest = rest;
+            rest.read_to_end(&mut bytes).map_err(io)?;
             let dir = path.parent().unwrap_or(Path::new("."));
             read_gltf(&bytes, Some(dir), &file, opts)
         }
@@ -140,7 +159,10 @@ pub fn read_mesh(path: &Path, opts: &ReadOptions) -> Result<Mesh, MeshError> {
 
 /// Reads a mesh of a known format from any reader (a pipe, a network stream).
 ///
-/// * `reader`: read to its end first (meshes are parsed from memory).
+/// * `reader`: OBJ and PLY are parsed as they are read ([`read_obj_from`],
+///   [`read_ply_from`] without a length: a PLY's row counts are then not
+///   checked against the length ahead, and nothing is reserved for them);
+///   glTF is read to its end first.
 /// * `format`: which reader to use.
 /// * `file`: the name used in errors and warnings.
 /// * `opts`: see [`ReadOptions`].
@@ -153,17 +175,19 @@ pub fn read_from<R: Read>(
     file: &str,
     opts: &ReadOptions,
 ) -> Result<Mesh, MeshError> {
-    let mut bytes = Vec::new();
-    reader
-        .read_to_end(&mut bytes)
-        .map_err(|source| MeshError::Io {
-            file: file.to_string(),
-            action: "cannot read",
-            source,
-        })?;
     match format {
-        Format::Obj => read_obj(&bytes, file, opts),
-        Format::Ply => read_ply(&bytes, file, opts),
-        Format::Gltf => read_gltf(&bytes, None, file, opts),
+        Format::Obj => read_obj_from(reader, None, file, opts),
+        Format::Ply => read_ply_from(reader, None, file, opts),
+        Format::Gltf => {
+            let mut bytes = Vec::new();
+            reader
+                .read_to_end(&mut bytes)
+                .map_err(|source| MeshError::Io {
+                    file: file.to_string(),
+                    action: "cannot read",
+                    source,
+                })?;
+            read_gltf(&bytes, None, file, opts)
+        }
     }
 }

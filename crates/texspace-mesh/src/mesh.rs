@@ -284,17 +284,17 @@ pub(crate) fn weld_ids(positions: &[[f32; 3]]) -> Vec<u32> {
 /// (drawn from std's `RandomState`), so a hostile file cannot choose
 /// positions that all collide.
 #[derive(Clone, Copy)]
-struct WeldState([u64; 2]);
+pub(crate) struct WeldState([u64; 2]);
 
 impl WeldState {
-    fn new() -> WeldState {
+    pub(crate) fn new() -> WeldState {
         use std::hash::BuildHasher;
         let r = std::collections::hash_map::RandomState::new();
         WeldState([r.hash_one(0x5eed_u64) | 1, r.hash_one(0xf01d_u64)])
     }
 }
 
-struct WeldHasher {
+pub(crate) struct WeldHasher {
     seeds: [u64; 2],
     h: u64,
 }

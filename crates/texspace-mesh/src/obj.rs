@@ -2,9 +2,11 @@
 //! resolves negative indices, reports line numbers).
 
 use std::collections::HashMap;
+use std::io::Read;
 
 use crate::error::{Location, MeshError};
-use crate::mesh::{Mesh, Primitive, ReadOptions};
+use crate::mesh::{Mesh, Primitive, ReadOptions, WeldState};
+use crate::stream::Source;
 
 const NO_NORMAL: u32 = u32::MAX;
 
@@ -26,28 +28,40 @@ const NO_NORMAL: u32 = u32::MAX;
 /// [`Mesh::position_ids`] is the 0-based `v` index. Normals are kept only if
 /// every face corner names one (otherwise dropped with a warning).
 pub fn read_obj(bytes: &[u8], file: &str, opts: &ReadOptions) -> Result<Mesh, MeshError> {
-    let total = bytes.len() as u64;
+    read_obj_from(bytes, Some(bytes.len() as u64), file, opts)
+}
+
+/// [`read_obj`] from any reader, parsed as it is read (a block at a time,
+/// never the whole file in memory).
+///
+/// * `total`: the input's length in bytes when known (for the progress
+///   callback; `None` reports the bytes read so far as the total).
+pub fn read_obj_from<R: Read>(reader: R, total: Option<u64>, file: &str, opts: &ReadOptions) -> Result<Mesh, MeshError> {
+    let mut src = Source::new(reader, total);
     let mut v: Vec<[f32; 3]> = Vec::new();
     let mut vt: Vec<[f32; 2]> = Vec::new();
     let mut vn: Vec<[f32; 3]> = Vec::new();
-    let mut map: HashMap<(u32, u32, u32), u32> = HashMap::new();
+    // (v, vt, vn) as one 96-bit key.
+    let mut map: HashMap<u128, u32, WeldState> = HashMap::with_hasher(WeldState::new());
     let mut mesh = Mesh::default();
     let mut normals: Vec<[f32; 3]> = Vec::new();
     let mut corners_without_normal = 0usize;
     let mut corners_with_normal = 0usize;
     let mut poly: Vec<u32> = Vec::new();
-    let mut offset = 0usize;
-    let mut next_report = 0usize;
-    const REPORT_EVERY: usize = 1 << 20;
+    let mut next_report = 0u64;
+    const REPORT_EVERY: u64 = 1 << 20;
+    let io = |source| MeshError::Io { file: file.to_string(), action: "cannot read", source };
+    let mut lineno = 0usize;
 
-    for (line_idx, raw) in bytes.split(|&b| b == b'\n').enumerate() {
-        let lineno = line_idx + 1;
-        offset += raw.len() + 1;
+    while let Some((line, _)) = src.line().map_err(io)? {
+        lineno += 1;
+        let offset = src.offset();
+        let raw = src.get(line);
         if offset >= next_report {
-            opts.report(offset.min(bytes.len()) as u64, total);
+            opts.report(offset, total.unwrap_or(offset).max(offset));
             next_report = offset + REPORT_EVERY;
         }
-        let raw = match raw.iter().position(|&b| b == b'#') {
+        let raw = match memchr::memchr(b'#', raw) {
             Some(p) => &raw[..p],
             None => raw,
         };
@@ -110,7 +124,7 @@ pub fn read_obj(bytes: &[u8], file: &str, opts: &ReadOptions) -> Result<Mesh, Me
                             NO_NORMAL
                         }
                     };
-                    let key = (iv, it, inn);
+                    let key = iv as u128 | (it as u128) << 32 | (inn as u128) << 64;
                     let next = mesh.positions.len() as u32;
                     let idx = *map.entry(key).or_insert_with(|| {
                         mesh.positions.push(v[iv as usize]);
@@ -162,7 +176,8 @@ pub fn read_obj(bytes: &[u8], file: &str, opts: &ReadOptions) -> Result<Mesh, Me
         node: None,
         triangles: 0..mesh.indices.len() as u32,
     });
-    opts.report(total, total);
+    let end = src.offset();
+    opts.report(end, total.unwrap_or(end).max(end));
     Ok(mesh)
 }
 
@@ -222,16 +237,13 @@ fn resolve(
     lineno: usize,
     what: &'static str,
 ) -> Result<u32, MeshError> {
-    let i: i64 = std::str::from_utf8(tok)
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .ok_or_else(|| {
-            MeshError::malformed(
-                file,
-                Location::Line(lineno),
-                format!("{what} index '{}' is not an integer", lossy(tok)),
-            )
-        })?;
+    let i: i64 = parse_i64(tok).ok_or_else(|| {
+        MeshError::malformed(
+            file,
+            Location::Line(lineno),
+            format!("{what} index '{}' is not an integer", lossy(tok)),
+        )
+    })?;
     let out_of_range = || MeshError::IndexOutOfRange {
         file: file.to_string(),
         location: Location::Line(lineno),
@@ -250,4 +262,46 @@ fn resolve(
         return Err(out_of_range());
     }
     Ok(zero_based as u32)
+}
+
+/// What `str::parse::<i64>` accepts (an optional `+` or `-`, then one or
+/// more ASCII digits, within `i64`), without the UTF-8 check and the `&str`.
+fn parse_i64(tok: &[u8]) -> Option<i64> {
+    let (neg, digits) = match tok.first() {
+        Some(b'-') => (true, &tok[1..]),
+        Some(b'+') => (false, &tok[1..]),
+        _ => (false, tok),
+    };
+    if digits.is_empty() {
+        return None;
+    }
+    // Accumulated negative, so that i64::MIN fits.
+    let mut x: i64 = 0;
+    for &d in digits {
+        if !d.is_ascii_digit() {
+            return None;
+        }
+        x = x.checked_mul(10)?.checked_sub((d - b'0') as i64)?;
+    }
+    if neg {
+        Some(x)
+    } else {
+        x.checked_neg()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// The hand-written integer parse accepts and refuses what std's does.
+    #[test]
+    fn parse_i64_agrees_with_std() {
+        let cases = [
+            "0", "7", "-7", "+7", "-0", "+", "-", "", "12a", "a12", " 1", "1 ", "--1", "+-1", "1.0", "１",
+            "9223372036854775807", "9223372036854775808", "-9223372036854775808", "-9223372036854775809",
+            "00000000000000000000000000000042", "+0009", "99999999999999999999",
+        ];
+        for c in cases {
+            assert_eq!(super::parse_i64(c.as_bytes()), c.parse::<i64>().ok(), "{c:?}");
+        }
+    }
 }

@@ -1,9 +1,17 @@
 //! PLY reader (hand-written; ASCII, binary little and big endian).
 
 use std::collections::HashMap;
+use std::io::Read;
 
 use crate::error::{shown, shown_max, Location, MeshError};
 use crate::mesh::{weld_ids, Mesh, Primitive, ReadOptions};
+use crate::stream::{Source, TokenError};
+
+/// The longest ASCII value accepted (a number is a few dozen bytes).
+const MAX_TOKEN: usize = 1 << 16;
+
+/// The longest header accepted (real ones are a few hundred bytes).
+const MAX_HEADER: usize = 1 << 24;
 
 fn uv_key(t: [f32; 2]) -> [u32; 2] {
     t.map(|c| if c == 0.0 { 0 } else { c.to_bits() })
@@ -71,32 +79,24 @@ enum Format {
     Be,
 }
 
-/// Source of element values: ASCII tokens or binary bytes.
-struct Body<'b> {
-    data: &'b [u8],
-    pos: usize,
+/// Source of element values: ASCII tokens or binary bytes, read from the
+/// input as they are needed.
+struct Body<R> {
+    src: Source<R>,
     format: Format,
 }
 
-impl Body<'_> {
+impl<R: Read> Body<R> {
     /// Reads one value of type `ty` as f64 (exact for every PLY type).
     fn read(&mut self, ty: Scalar) -> Result<f64, String> {
         match self.format {
             Format::Ascii => {
-                let d = self.data;
-                let mut p = self.pos;
-                while p < d.len() && d[p].is_ascii_whitespace() {
-                    p += 1;
-                }
-                let start = p;
-                while p < d.len() && !d[p].is_ascii_whitespace() {
-                    p += 1;
-                }
-                self.pos = p;
-                if start == p {
-                    return Err("unexpected end of data".into());
-                }
-                let tok = &d[start..p];
+                let tok = match self.src.token(MAX_TOKEN) {
+                    Ok(Some(t)) => t,
+                    Ok(None) => return Err("unexpected end of data".into()),
+                    Err(TokenError::TooLong) => return Err(format!("a value longer than {MAX_TOKEN} bytes")),
+                    Err(TokenError::Io(e)) => return Err(format!("cannot read: {e}")),
+                };
                 let s = std::str::from_utf8(tok).map_err(|_| format!("non-ASCII token '{}'", shown(tok)))?;
                 let x: f64 = match ty {
                     Scalar::F32 | Scalar::F64 => {
@@ -111,13 +111,13 @@ impl Body<'_> {
             }
             Format::Le | Format::Be => {
                 let n = ty.size();
-                let bytes = self
-                    .data
-                    .get(self.pos..self.pos + n)
-                    .ok_or_else(|| "unexpected end of data".to_string())?;
-                self.pos += n;
+                let bytes = self.src.fill(n).map_err(|e| format!("cannot read: {e}"))?;
+                if bytes.len() < n {
+                    return Err("unexpected end of data".to_string());
+                }
                 let mut b = [0u8; 8];
-                b[..n].copy_from_slice(bytes);
+                b[..n].copy_from_slice(&bytes[..n]);
+                self.src.consume(n);
                 if self.format == Format::Be {
                     b[..n].reverse();
                 }
@@ -159,26 +159,41 @@ const UV_NAMES: [(&str, &str); 4] = [
 /// fan-triangulated. Other elements and properties are skipped.
 /// [`Mesh::position_ids`] weld positions by bit equality.
 pub fn read_ply(bytes: &[u8], file: &str, opts: &ReadOptions) -> Result<Mesh, MeshError> {
-    let total = bytes.len() as u64;
-    let (elements, format, body_start) = parse_header(bytes, file)?;
-    let mut body = Body {
-        data: bytes,
-        pos: body_start,
-        format,
-    };
+    read_ply_from(bytes, Some(bytes.len() as u64), file, opts)
+}
+
+/// [`read_ply`] from any reader, parsed as it is read (a block at a time,
+/// never the whole file in memory).
+///
+/// * `total`: the input's length in bytes when known. Each element's row
+///   count is then checked against the bytes left before anything is
+///   allocated for it; without it nothing is reserved ahead of the rows
+///   read, and a count larger than the data ends in an "unexpected end of
+///   data" error at the first missing row. The progress callback reports
+///   the bytes read so far as the total when it is `None`.
+pub fn read_ply_from<R: Read>(reader: R, total: Option<u64>, file: &str, opts: &ReadOptions) -> Result<Mesh, MeshError> {
+    let mut src = Source::new(reader, total);
+    let header = read_header(&mut src, file)?;
+    let (elements, format, _) = parse_header(&header, file)?;
+    drop(header);
+    let mut body = Body { src, format };
 
     let mut positions: Vec<[f32; 3]> = Vec::new();
     let mut uvs: Option<Vec<[f32; 2]>> = None;
     let mut normals: Option<Vec<[f32; 3]>> = None;
     // Faces flattened: corner vertex indices (and per-corner UVs), and where
     // each face ends.
+    // With texture coordinates per vertex, the faces' triangles are
+    // written straight into `indices` and only counted.
     let mut corners: Vec<u32> = Vec::new();
     let mut corner_uvs: Vec<[f32; 2]> = Vec::new();
     let mut face_ends: Vec<usize> = Vec::new();
+    let mut indices: Vec<[u32; 3]> = Vec::new();
+    let mut faces = 0usize;
     let mut have_vertex = false;
     let mut have_face_uv = false;
     let mut warnings = Vec::new();
-    let mut next_report = 0usize;
+    let mut next_report = 0u64;
 
     for el in &elements {
         let row_err = |row: u64, message: String| {
@@ -193,7 +208,7 @@ pub fn read_ply(bytes: &[u8], file: &str, opts: &ReadOptions) -> Result<Mesh, Me
         };
         let find = |n: &str| el.props.iter().position(|p| p.name == n);
         let is_vertex = el.name == "vertex" && !have_vertex;
-        let is_face = el.name == "face" && face_ends.is_empty() && !have_face_uv;
+        let is_face = el.name == "face" && faces == 0 && !have_face_uv;
         // Never trust counts for allocation: the rows must fit in the bytes
         // left, at their smallest (binary: every scalar and list count, a
         // face's vertex list with 3 items; ASCII: one byte per value).
@@ -208,18 +223,25 @@ pub fn read_ply(bytes: &[u8], file: &str, opts: &ReadOptions) -> Result<Mesh, Me
                 (_, Kind::List { count, .. }) => count.size() as u64,
             })
             .sum();
-        let left = bytes.len().saturating_sub(body.pos) as u64;
-        if !matches!(el.count.checked_mul(min_row), Some(need) if need <= left) {
-            return Err(MeshError::malformed(
-                file,
-                Location::File,
-                format!(
-                    "element '{}' declares {} rows of at least {min_row} bytes each, but only {left} bytes follow",
-                    el.name, el.count
-                ),
-            ));
-        }
-        let cap = if el.props.is_empty() { 0 } else { el.count as usize };
+        let cap = match total {
+            Some(total) => {
+                let left = total.saturating_sub(body.src.offset());
+                if !matches!(el.count.checked_mul(min_row), Some(need) if need <= left) {
+                    return Err(MeshError::malformed(
+                        file,
+                        Location::File,
+                        format!(
+                            "element '{}' declares {} rows of at least {min_row} bytes each, but only {left} bytes follow",
+                            el.name, el.count
+                        ),
+                    ));
+                }
+                el.count as usize
+            }
+            // Unchecked counts reserve nothing ahead of the data.
+            None => 0,
+        };
+        let cap = if el.props.is_empty() { 0 } else { cap };
         let (mut ix, mut iy, mut iz, mut iu, mut iv, mut inx, mut iny, mut inz) =
             (None, None, None, None, None, None, None, None);
         let (mut ifv, mut ift) = (None, None);
@@ -294,8 +316,12 @@ pub fn read_ply(bytes: &[u8], file: &str, opts: &ReadOptions) -> Result<Mesh, Me
             }
             ift = find("texcoord").filter(|&i| matches!(el.props[i].kind, Kind::List { .. }));
             have_face_uv = ift.is_some();
-            face_ends.reserve(cap);
-            corners.reserve(cap.saturating_mul(3));
+            if uvs.is_some() {
+                indices.reserve(cap);
+            } else {
+                face_ends.reserve(cap);
+                corners.reserve(cap.saturating_mul(3));
+            }
         }
         let mut vals = [0f64; 8];
         let mut list: Vec<f64> = Vec::new();
@@ -303,9 +329,10 @@ pub fn read_ply(bytes: &[u8], file: &str, opts: &ReadOptions) -> Result<Mesh, Me
         // An element without properties has no bytes in the body.
         let rows = if el.props.is_empty() { 0 } else { el.count };
         for row in 0..rows {
-            if body.pos >= next_report {
-                opts.report(body.pos as u64, total);
-                next_report = body.pos + (1 << 20);
+            let at = body.src.offset();
+            if at >= next_report {
+                opts.report(at, total.unwrap_or(at).max(at));
+                next_report = at + (1 << 20);
             }
             for (pi, prop) in el.props.iter().enumerate() {
                 match prop.kind {
@@ -400,6 +427,7 @@ pub fn read_ply(bytes: &[u8], file: &str, opts: &ReadOptions) -> Result<Mesh, Me
                         format!("face with {} vertices; at least 3 needed", list.len()),
                     ));
                 }
+                let direct = uvs.is_some();
                 for &i in &list {
                     if !(i >= 0.0 && i < positions.len() as f64 && have_vertex) {
                         return Err(MeshError::IndexOutOfRange {
@@ -410,7 +438,13 @@ pub fn read_ply(bytes: &[u8], file: &str, opts: &ReadOptions) -> Result<Mesh, Me
                             count: positions.len(),
                         });
                     }
-                    corners.push(i as u32);
+                    if !direct {
+                        corners.push(i as u32);
+                    }
+                }
+                if direct {
+                    let f = |k: usize| list[k] as u32;
+                    indices.extend((1..list.len() - 1).map(|k| [f(0), f(k), f(k + 1)]));
                 }
                 if have_face_uv {
                     if tlist.len() != 2 * list.len() {
@@ -431,10 +465,15 @@ pub fn read_ply(bytes: &[u8], file: &str, opts: &ReadOptions) -> Result<Mesh, Me
                         if opts.flip_v {
                             t[1] = 1.0 - t[1];
                         }
-                        corner_uvs.push(t);
+                        if !direct {
+                            corner_uvs.push(t);
+                        }
                     }
                 }
-                face_ends.push(corners.len());
+                if !direct {
+                    face_ends.push(corners.len());
+                }
+                faces += 1;
             }
         }
         if !is_vertex && !is_face && (el.name == "vertex" || el.name == "face") {
@@ -453,14 +492,14 @@ pub fn read_ply(bytes: &[u8], file: &str, opts: &ReadOptions) -> Result<Mesh, Me
         warnings,
         ..Mesh::default()
     };
-    let faces = || {
+    let face_ranges = || {
         face_ends.iter().scan(0usize, |start, &end| {
             let r = *start..end;
             *start = end;
             Some(r)
         })
     };
-    if face_ends.is_empty() {
+    if faces == 0 {
         return Err(MeshError::NoFaces {
             file: file.to_string(),
         });
@@ -469,16 +508,11 @@ pub fn read_ply(bytes: &[u8], file: &str, opts: &ReadOptions) -> Result<Mesh, Me
         mesh.positions = positions;
         mesh.uvs = uv;
         mesh.normals = normals;
-        for r in faces() {
-            let f = &corners[r];
-            for i in 1..f.len() - 1 {
-                mesh.indices.push([f[0], f[i], f[i + 1]]);
-            }
-        }
+        mesh.indices = indices;
     } else if have_face_uv {
         let mut map: HashMap<(u32, [u32; 2]), u32> = HashMap::new();
         let mut nm_out = normals.as_ref().map(|_| Vec::new());
-        for r in faces() {
+        for r in face_ranges() {
             let (f, fu) = (&corners[r.clone()], &corner_uvs[r]);
             let corners: Vec<u32> = f
                 .iter()
@@ -517,8 +551,33 @@ pub fn read_ply(bytes: &[u8], file: &str, opts: &ReadOptions) -> Result<Mesh, Me
         node: None,
         triangles: 0..mesh.indices.len() as u32,
     });
-    opts.report(total, total);
+    let end = body.src.offset();
+    opts.report(end, total.unwrap_or(end).max(end));
     Ok(mesh)
+}
+
+/// The header's lines, each with the `\n` that ended it, through
+/// `end_header` (or the end of the input, or a first line that is not
+/// `ply`: [`parse_header`] then says what is wrong).
+fn read_header<R: Read>(src: &mut Source<R>, file: &str) -> Result<Vec<u8>, MeshError> {
+    let mut header = Vec::new();
+    let mut first = true;
+    while let Some((line, ended)) = src.line().map_err(|source| MeshError::Io { file: file.to_string(), action: "cannot read", source })? {
+        let line = src.get(line);
+        if header.len() + line.len() >= MAX_HEADER {
+            return Err(MeshError::malformed(file, Location::File, format!("header longer than {MAX_HEADER} bytes (no end_header line)")));
+        }
+        header.extend_from_slice(line);
+        if ended {
+            header.push(b'\n');
+        }
+        let first_token = line.split(|b| b.is_ascii_whitespace()).find(|t| !t.is_empty());
+        if first_token == Some(b"end_header") || (first && first_token != Some(b"ply")) {
+            break;
+        }
+        first = false;
+    }
+    Ok(header)
 }
 
 fn is_vertex_list(name: &str) -> bool {
