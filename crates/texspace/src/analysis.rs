@@ -139,6 +139,7 @@ fn isotropic_from<S: Real>(h: &Hrows<S>, tol: f64) -> bool {
 /// Analyse one triangle's binding (in the precision `S`). See
 /// [`TriangleAnalysis`]. `tol` is the isotropy tolerance.
 #[must_use]
+#[inline]
 pub fn analyze<S: Real>(
     positions: &[[S; 3]; 3],
     uvs: &[[S; 2]; 3],
