@@ -83,22 +83,29 @@ pub fn percentiles_of(v: &[f64], at: &[f64]) -> Option<Vec<f64>> {
 
 /// [`percentiles_of`] on the values' keys ([`key`]), whose [`Extent`] is `e`.
 pub fn percentiles_of_keys(keys: &[u64], e: Extent, at: &[f64]) -> Option<Vec<f64>> {
+    percentiles_of_blocks(keys, e, &[], 0, at)
+}
+
+/// [`percentiles_of_keys`] with the [`Extent`] of each `block` keys in
+/// `blocks` (or none): blocks outside every wanted bin are not read again,
+/// and a block inside one bin is counted whole.
+pub fn percentiles_of_blocks(keys: &[u64], e: Extent, blocks: &[Extent], block: usize, at: &[f64]) -> Option<Vec<f64>> {
     if e.n == 0 {
         return None;
     }
     let ranks: Vec<usize> = at.iter().map(|&p| rank_of(p, e.n)).collect();
     let mut out = vec![0u64; ranks.len()];
-    select(keys, e.lo, e.hi, &ranks, &mut out);
+    let blocks = if block > 0 && blocks.len() == keys.len().div_ceil(block) { blocks } else { &[] };
+    select(keys, e.lo, e.hi, blocks, block, &ranks, &mut out);
     Some(out.into_iter().map(unkey).collect())
 }
 
-/// How many of `keys` fall in each of `bins` bins. Four interleaved
+/// Adds how many of `keys` fall in each bin to `hist`. Four interleaved
 /// counters per bin, so that runs of keys in one bin (a smooth mesh's
 /// neighbouring triangles) do not wait on one counter's store.
-fn histogram(keys: &[u64], bins: usize, bin: impl Fn(u64) -> usize) -> Vec<usize> {
-    let mut hist = vec![0usize; bins];
+fn histogram(keys: &[u64], hist: &mut [usize], bin: impl Fn(u64) -> usize) {
     // u32 counters, each block short enough not to overflow them.
-    let mut lanes = vec![[0u32; 4]; bins];
+    let mut lanes = vec![[0u32; 4]; hist.len()];
     for block in keys.chunks(1 << 31) {
         let mut quads = block.chunks_exact(4);
         for q in &mut quads {
@@ -114,12 +121,12 @@ fn histogram(keys: &[u64], bins: usize, bin: impl Fn(u64) -> usize) -> Vec<usize
             *l = [0; 4];
         }
     }
-    hist
 }
 
 /// `out[i]` = the key of rank `ranks[i]` (ascending) among the keys of
-/// `keys` within `lo..=hi` (the others are absent).
-fn select(keys: &[u64], lo: u64, hi: u64, ranks: &[usize], out: &mut [u64]) {
+/// `keys` within `lo..=hi` (the others are absent); `blocks`: as in
+/// [`percentiles_of_blocks`].
+fn select(keys: &[u64], lo: u64, hi: u64, blocks: &[Extent], block: usize, ranks: &[usize], out: &mut [u64]) {
     if lo == hi {
         out.fill(lo);
         return;
@@ -136,7 +143,31 @@ fn select(keys: &[u64], lo: u64, hi: u64, ranks: &[usize], out: &mut [u64]) {
             (d >> shift) as usize
         }
     };
-    let hist = histogram(keys, bins + 1, bin);
+    let mut hist = vec![0usize; bins + 1];
+    if blocks.is_empty() {
+        histogram(keys, &mut hist, bin);
+    } else {
+        // A run of blocks that need reading is read as one.
+        let mut run = 0..0;
+        for (i, (ks, e)) in keys.chunks(block).zip(blocks).enumerate() {
+            let whole = if e.n == 0 {
+                Some(bins)
+            } else if e.n == ks.len() && bin(e.lo) == bin(e.hi) {
+                Some(bin(e.lo))
+            } else {
+                None
+            };
+            match whole {
+                Some(b) => {
+                    hist[b] += ks.len();
+                    histogram(&keys[run.start * block..(run.end * block).min(keys.len())], &mut hist, bin);
+                    run = i + 1..i + 1;
+                }
+                None => run.end = i + 1,
+            }
+        }
+        histogram(&keys[(run.start * block).min(keys.len())..(run.end * block).min(keys.len())], &mut hist, bin);
+    }
     // Each rank's bin and its rank within the bin.
     let mut want: Vec<(usize, usize)> = Vec::with_capacity(ranks.len());
     let (mut b, mut below) = (0usize, 0usize);
@@ -147,7 +178,8 @@ fn select(keys: &[u64], lo: u64, hi: u64, ranks: &[usize], out: &mut [u64]) {
         }
         want.push((b, r - below));
     }
-    // The needed bins' keys, gathered in one pass.
+    // The needed bins' keys, gathered in one pass (over the blocks that
+    // can hold them).
     let mut needed: Vec<usize> = want.iter().map(|w| w.0).collect();
     needed.dedup();
     let mut slot = vec![u16::MAX; bins + 1];
@@ -156,10 +188,24 @@ fn select(keys: &[u64], lo: u64, hi: u64, ranks: &[usize], out: &mut [u64]) {
         slot[b] = i as u16;
     }
     drop(hist);
-    for &k in keys {
-        let s = slot[bin(k)];
-        if s != u16::MAX {
-            gathered[s as usize].push(k);
+    let mut gather = |ks: &[u64]| {
+        for &k in ks {
+            let s = slot[bin(k)];
+            if s != u16::MAX {
+                gathered[s as usize].push(k);
+            }
+        }
+    };
+    if blocks.is_empty() {
+        gather(keys);
+    } else {
+        for (ks, e) in keys.chunks(block).zip(blocks) {
+            if e.n > 0 {
+                let (b0, b1) = (bin(e.lo), bin(e.hi));
+                if needed[needed.partition_point(|&b| b < b0)..].first().is_some_and(|&b| b <= b1) {
+                    gather(ks);
+                }
+            }
         }
     }
     for (g, &b) in gathered.iter_mut().zip(&needed) {
@@ -172,7 +218,7 @@ fn select(keys: &[u64], lo: u64, hi: u64, ranks: &[usize], out: &mut [u64]) {
             }
         } else {
             let (glo, ghi) = g.iter().fold((u64::MAX, 0), |(a, b), &k| (a.min(k), b.max(k)));
-            select(g, glo, ghi, &inner, &mut out[first..last]);
+            select(g, glo, ghi, &[], 0, &inner, &mut out[first..last]);
         }
     }
 }
@@ -237,8 +283,25 @@ mod tests {
         for n in [1usize, 2, 3, 7, 100, 2049, 5000] {
             cases.push((0..n).map(|_| (rand() % 17) as f64 - 8.0).collect());
         }
+        // Sorted runs too: blocks inside one bin, blocks outside every
+        // wanted bin.
+        let mut sorted: Vec<f64> = (0..n).map(|_| (rand() % 5000) as f64).collect();
+        sorted.sort_by(f64::total_cmp);
+        cases.push(sorted);
         for (i, v) in cases.iter().enumerate() {
-            assert_eq!(bits(percentiles_of(v, &AT)), by_sort(v, &AT), "case {i}");
+            let want = by_sort(v, &AT);
+            assert_eq!(bits(percentiles_of(v, &AT)), want, "case {i}");
+            let keys: Vec<u64> = v.iter().map(|&x| key(x)).collect();
+            for block in [1, 7, 1000, 1 << 14] {
+                let ext = |ks: &[u64]| {
+                    let mut e = Extent::default();
+                    ks.iter().for_each(|&k| e.add(k));
+                    e
+                };
+                let blocks: Vec<Extent> = keys.chunks(block).map(ext).collect();
+                let got = percentiles_of_blocks(&keys, ext(&keys), &blocks, block, &AT);
+                assert_eq!(bits(got), want, "case {i}, blocks of {block}");
+            }
         }
     }
 }

@@ -192,9 +192,20 @@ pub fn facts(m: &texspace_mesh::Mesh, near: f64, threads: Option<usize>, precisi
     // one once the topology is done).
     let (topology, ext) = pool.install(|| rayon::join(|| m.topology(), || tasks.into_par_iter().map_init(Default::default, |b, task| run(task, b)).collect::<Result<Vec<_>>>()));
     drop(wide);
-    let ext = ext?.into_iter().fold([Extent::default(); RULES.len() + 2], |a, b| std::array::from_fn(|j| a[j].merge(b[j])));
+    // Each task's range of each distribution, and the whole's.
+    let blocks = ext?;
+    let ext = blocks.iter().fold([Extent::default(); RULES.len() + 2], |a, b| std::array::from_fn(|j| a[j].merge(b[j])));
     let mut distributions: Vec<Option<Vec<f64>>> = pool.install(|| {
-        columns.par_iter().zip(ext).enumerate().map(|(j, (c, e))| crate::ranks::percentiles_of_keys(c, e, if j <= RULES.len() { &PERCENTILES } else { &[50.0] })).collect()
+        columns
+            .par_iter()
+            .zip(ext)
+            .enumerate()
+            .map(|(j, (c, e))| {
+                let at: &[f64] = if j <= RULES.len() { &PERCENTILES } else { &[50.0] };
+                let b: Vec<Extent> = blocks.iter().map(|b| b[j]).collect();
+                crate::ranks::percentiles_of_blocks(c, e, &b, TASK, at)
+            })
+            .collect()
     });
     let median_uv_area2 = distributions.pop().flatten().map_or(0.0, |p| p[0]);
     // Below the threshold: keys order as the values do.
