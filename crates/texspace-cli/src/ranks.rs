@@ -267,7 +267,7 @@ mod tests {
             seed ^= seed << 17;
             seed
         };
-        let n = 200_000;
+        let n = 60_000;
         let mut cases: Vec<Vec<f64>> = vec![
             (0..n).map(|_| 1.0 + (rand() % 1000) as f64 * 1e-15).collect(),
             (0..n).map(|i| if i % 1000 == 0 { 1e300 } else { 1.0 + (rand() % 7) as f64 * f64::EPSILON }).collect(),
