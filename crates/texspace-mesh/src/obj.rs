@@ -41,8 +41,7 @@ pub fn read_obj_from<R: Read>(reader: R, total: Option<u64>, file: &str, opts: &
     let mut v: Vec<[f32; 3]> = Vec::new();
     let mut vt: Vec<[f32; 2]> = Vec::new();
     let mut vn: Vec<[f32; 3]> = Vec::new();
-    // (v, vt, vn) as one 96-bit key.
-    let mut map: HashMap<u128, u32, WeldState> = HashMap::with_hasher(WeldState::new());
+    let mut tuples = Tuples::default();
     let mut mesh = Mesh::default();
     let mut normals: Vec<[f32; 3]> = Vec::new();
     let mut corners_without_normal = 0usize;
@@ -124,9 +123,9 @@ pub fn read_obj_from<R: Read>(reader: R, total: Option<u64>, file: &str, opts: &
                             NO_NORMAL
                         }
                     };
-                    let key = iv as u128 | (it as u128) << 32 | (inn as u128) << 64;
                     let next = mesh.positions.len() as u32;
-                    let idx = *map.entry(key).or_insert_with(|| {
+                    let (idx, new) = tuples.get(iv, it, inn, next);
+                    if new {
                         mesh.positions.push(v[iv as usize]);
                         mesh.uvs.push(vt[it as usize]);
                         mesh.position_ids.push(iv);
@@ -135,8 +134,7 @@ pub fn read_obj_from<R: Read>(reader: R, total: Option<u64>, file: &str, opts: &
                         } else {
                             vn[inn as usize]
                         });
-                        next
-                    });
+                    }
                     poly.push(idx);
                 }
                 if poly.len() < 3 {
@@ -179,6 +177,62 @@ pub fn read_obj_from<R: Read>(reader: R, total: Option<u64>, file: &str, opts: &
     let end = src.offset();
     opts.report(end, total.unwrap_or(end).max(end));
     Ok(mesh)
+}
+
+const NONE: u32 = u32::MAX;
+
+/// Vertices kept in one `v` index's chain before the rest go to a map.
+const CHAIN: usize = 8;
+
+/// The distinct `(v, vt, vn)` tuples, numbered in first-use order: for each
+/// `v` index a short chain of the vertices made from it, and beyond
+/// [`CHAIN`] of them a seeded hash map. Lookups follow the file's locality
+/// (faces name nearby `v` indices) instead of a hash's scattered probes,
+/// and a file that gives one position thousands of texture coordinates
+/// stays linear.
+#[derive(Default)]
+struct Tuples {
+    /// Per `v` index: the last vertex made from it (or [`NONE`]).
+    head: Vec<u32>,
+    /// Per vertex: the one made before it from the same `v` (or [`NONE`]).
+    next: Vec<u32>,
+    /// Per vertex: its `(vt, vn)`.
+    rest: Vec<(u32, u32)>,
+    overflow: Option<HashMap<u128, u32, WeldState>>,
+}
+
+impl Tuples {
+    /// The vertex of `(iv, it, inn)` and whether it is new (then numbered `new`).
+    fn get(&mut self, iv: u32, it: u32, inn: u32, new: u32) -> (u32, bool) {
+        let v = iv as usize;
+        if self.head.len() <= v {
+            self.head.resize(v + 1, NONE);
+        }
+        let (mut at, mut len) = (self.head[v], 0);
+        while at != NONE {
+            if self.rest[at as usize] == (it, inn) {
+                return (at, false);
+            }
+            at = self.next[at as usize];
+            len += 1;
+        }
+        if len < CHAIN {
+            self.next.push(self.head[v]);
+            self.head[v] = new;
+        } else {
+            let map = self.overflow.get_or_insert_with(|| HashMap::with_hasher(WeldState::new()));
+            let key = iv as u128 | (it as u128) << 32 | (inn as u128) << 64;
+            match map.entry(key) {
+                std::collections::hash_map::Entry::Occupied(e) => return (*e.get(), false),
+                std::collections::hash_map::Entry::Vacant(e) => {
+                    e.insert(new);
+                }
+            }
+            self.next.push(NONE);
+        }
+        self.rest.push((it, inn));
+        (new, true)
+    }
 }
 
 fn lossy(b: &[u8]) -> String {

@@ -275,3 +275,46 @@ fn unchecked_counts_from_a_reader_reserve_nothing() {
     );
     assert!(peak < 1 << 20, "{peak}");
 }
+
+/// OBJ vertices are the distinct `(v, vt, vn)` tuples in first-use order,
+/// also where one `v` carries dozens of `vt` (past the reader's per-`v`
+/// chain, into its map): against a plain map over the same random faces.
+#[test]
+fn obj_vertices_are_the_distinct_tuples_in_first_use_order() {
+    let mut seed = 0x1234_5678_9abc_def1u64;
+    let mut rand = move |m: u64| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed % m
+    };
+    let (nv, nt, nn) = (6u64, 40u64, 3u64);
+    let mut s = String::new();
+    (0..nv).for_each(|i| s += &format!("v {i} {} 0\n", i * i));
+    (0..nt).for_each(|i| s += &format!("vt {} 0.5\n", i as f32 / 64.0));
+    (0..nn).for_each(|i| s += &format!("vn 0 {i} 1\n"));
+    let mut first_use: Vec<(u64, u64, u64)> = Vec::new();
+    let mut number = std::collections::HashMap::new();
+    let mut want = Vec::new();
+    for _ in 0..3000 {
+        // v 1 is used with every vt; the others with a few.
+        let corner = |r: &mut dyn FnMut(u64) -> u64| {
+            let v = if r(2) == 0 { 0 } else { r(nv) };
+            let t = if v == 0 { r(nt) } else { r(3) };
+            (v, t, r(nn))
+        };
+        let c = [corner(&mut rand), corner(&mut rand), corner(&mut rand)];
+        s += &format!("f {}\n", c.map(|(v, t, n)| format!("{}/{}/{}", v + 1, t + 1, n + 1)).join(" "));
+        want.push(c.map(|k| {
+            *number.entry(k).or_insert_with(|| {
+                first_use.push(k);
+                first_use.len() as u32 - 1
+            })
+        }));
+    }
+    let m = read_obj(s.as_bytes(), "tuples.obj", &opts()).unwrap();
+    assert_eq!(m.indices, want);
+    assert_eq!(m.position_ids, first_use.iter().map(|k| k.0 as u32).collect::<Vec<_>>());
+    assert_eq!(m.uvs, first_use.iter().map(|k| [k.1 as f32 / 64.0, 0.5]).collect::<Vec<_>>());
+    assert!(first_use.iter().filter(|k| k.0 == 0).count() > 8 * nn as usize, "the map was not reached");
+}
