@@ -41,11 +41,14 @@ def main():
     ap.add_argument("--meshes", required=True, help="folder with sphere.glb, sphere.ply, sphere.obj")
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--out", required=True)
+    ap.add_argument("--before-bin", help="an older texspace binary: its stats, in the same rounds")
+    ap.add_argument("--before-read", help="an older read_mesh example: its reads of the .ply and .obj, in the same rounds")
+    ap.add_argument("--skip-tangents", action="store_true", help="leave out the three glTF-with-tangents commands")
     a = ap.parse_args()
     d = a.meshes
     glb = os.path.join(d, "sphere.glb")
     o = lambda n: os.path.join(d, n)
-    cmds = {
+    cmds = {} if a.skip_tangents else {
         "gltf-transform tangents": [a.gltf_transform, "tangents", glb, o("gt.glb")],
         "texspace --tangent texspace": [a.bin, "frames", glb, "--out", o("ts.glb"), "--tangent", "texspace"],
         "texspace --tangent mikktspace": [a.bin, "frames", glb, "--out", o("mk.glb"), "--tangent", "mikktspace"],
@@ -53,9 +56,14 @@ def main():
     for ext in ["glb", "ply", "obj"]:
         m = o(f"sphere.{ext}")
         cmds[f"read {ext}"] = [a.read, m]
+        if a.before_read and ext != "glb":
+            cmds[f"read {ext} (before)"] = [a.before_read, m]
         cmds[f"frames {ext} --out F.npy"] = [a.bin, "frames", m, "--out", o(f"F-{ext}.npy")]
         cmds[f"stats {ext}"] = [a.bin, "stats", m]
+        if a.before_bin:
+            cmds[f"stats {ext} (before)"] = [a.before_bin, "stats", m]
     runs = {k: [] for k in cmds}
+    load0 = os.getloadavg()[0]
     for r in range(a.rounds):
         for k, c in cmds.items():
             runs[k].append(timed(c))
@@ -66,7 +74,7 @@ def main():
     tri = re.search(r"(\d+) triangles", subprocess.run([a.read, glb], capture_output=True, text=True).stdout).group(1)
     lines = [
         f"Sphere: {int(tri):,} triangles; sphere.glb {mib(size(glb))} MiB, sphere.ply {mib(size(o('sphere.ply')))} MiB, sphere.obj {mib(size(o('sphere.obj')))} MiB.",
-        f"Median of {a.rounds} rounds, commands interleaved; `nproc` = {os.cpu_count()}, load average at the end {os.getloadavg()[0]:.1f}.",
+        f"Median of {a.rounds} rounds, commands interleaved; `nproc` = {os.cpu_count()}, load average at the start {load0:.1f}, at the end {os.getloadavg()[0]:.1f}.",
         "",
         "| command | wall s | peak RSS MiB | output MiB |",
         "|---|---:|---:|---:|",
@@ -76,16 +84,28 @@ def main():
         outs[f"frames {ext} --out F.npy"] = o(f"F-{ext}.npy")
     for k, (s, rss) in med.items():
         lines.append(f"| `{k}` | {s:.2f} | {mib(rss)} | {mib(size(outs[k])) if k in outs else ''} |")
-    gt = med["gltf-transform tangents"][0]
     lines += ["", "| ratio | value | target |", "|---|---:|---|"]
-    for k, target in [("texspace --tangent texspace", "≥ 20×"), ("texspace --tangent mikktspace", "≥ 3×")]:
-        lines.append(f"| gltf-transform ÷ `{k}` | {gt / med[k][0]:.1f}× | {target} |")
-    for k in ["texspace --tangent texspace", "texspace --tangent mikktspace"]:
-        budget = size(glb) + size(outs[k])
-        lines.append(f"| `{k}` peak RSS ÷ (input + output) | {med[k][1] / budget:.2f} | ≤ 3 |")
+    if not a.skip_tangents:
+        gt = med["gltf-transform tangents"][0]
+        for k, target in [("texspace --tangent texspace", "≥ 20×"), ("texspace --tangent mikktspace", "≥ 3×")]:
+            lines.append(f"| gltf-transform ÷ `{k}` | {gt / med[k][0]:.1f}× | {target} |")
+        for k in ["texspace --tangent texspace", "texspace --tangent mikktspace"]:
+            budget = size(glb) + size(outs[k])
+            lines.append(f"| `{k}` peak RSS ÷ (input + output) | {med[k][1] / budget:.2f} | ≤ 3 |")
     for ext in ["glb", "ply", "obj"]:
         lines.append(f"| `frames {ext} --out F.npy` ÷ `read {ext}` | {med[f'frames {ext} --out F.npy'][0] / med[f'read {ext}'][0]:.2f} | ≤ 2 |")
         lines.append(f"| `stats {ext}` ÷ `frames {ext} --out F.npy` | {med[f'stats {ext}'][0] / med[f'frames {ext} --out F.npy'][0]:.2f} | ≤ 2 |")
+    # Each round's ratios, to show the spread behind the medians.
+    per_round = lambda k1, k2: ", ".join(f"{x[0] / y[0]:.2f}" for x, y in zip(runs[k1], runs[k2]))
+    lines += ["", "Per round:", ""]
+    for ext in ["glb", "ply", "obj"]:
+        lines.append(f"* `stats {ext}` ÷ `frames {ext}`: {per_round(f'stats {ext}', f'frames {ext} --out F.npy')}")
+        lines.append(f"* `frames {ext}` ÷ `read {ext}`: {per_round(f'frames {ext} --out F.npy', f'read {ext}')}")
+    befores = [(k, k.replace(" (before)", "")) for k in cmds if k.endswith(" (before)")]
+    if befores:
+        lines += ["", "| before → now | wall s | peak RSS MiB | now ÷ before (wall) |", "|---|---:|---:|---:|"]
+        for kb, kn in befores:
+            lines.append(f"| `{kn}` | {med[kb][0]:.2f} → {med[kn][0]:.2f} | {mib(med[kb][1])} → {mib(med[kn][1])} | {med[kn][0] / med[kb][0]:.2f} |")
     text = "\n".join(lines) + "\n"
     with open(a.out, "w") as f:
         f.write(text)

@@ -6,6 +6,8 @@
 #
 #   bash bench/gltf/run.sh                # 1,957,200 triangles (STACKS 700), 3 rounds
 #   STACKS=100 ROUNDS=1 bash bench/gltf/run.sh   # a quick smoke run
+#   EXTRA="--skip-tangents --before-bin OLD/texspace --before-read OLD/read_mesh" bash bench/gltf/run.sh
+#                                              # whole-file reads and stats only, against older binaries
 #
 # Writes bench/out/gltf/report.md. Environment: CARGO_TARGET_DIR (default target/).
 set -euo pipefail
@@ -24,4 +26,4 @@ if [ ! -f "$out/sphere.glb" ] || [ "$(cat "$out/stacks" 2>/dev/null)" != "$stack
   echo "$stacks" > "$out/stacks"
 fi
 python3 "$here/run.py" --bin "$target/release/texspace" --read "$target/release/examples/read_mesh" \
-  --gltf-transform "$here/node_modules/.bin/gltf-transform" --meshes "$out" --rounds "${ROUNDS:-3}" --out "$out/report.md"
+  --gltf-transform "$here/node_modules/.bin/gltf-transform" --meshes "$out" --rounds "${ROUNDS:-3}" --out "$out/report.md" ${EXTRA:-}

@@ -281,13 +281,7 @@ fn unchecked_counts_from_a_reader_reserve_nothing() {
 /// chain, into its map): against a plain map over the same random faces.
 #[test]
 fn obj_vertices_are_the_distinct_tuples_in_first_use_order() {
-    let mut seed = 0x1234_5678_9abc_def1u64;
-    let mut rand = move |m: u64| {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        seed % m
-    };
+    let mut rand = common::xorshift(0x1234_5678_9abc_def1u64);
     let (nv, nt, nn) = (6u64, 40u64, 3u64);
     let mut s = String::new();
     (0..nv).for_each(|i| s += &format!("v {i} {} 0\n", i * i));
@@ -304,7 +298,11 @@ fn obj_vertices_are_the_distinct_tuples_in_first_use_order() {
             (v, t, r(nn))
         };
         let c = [corner(&mut rand), corner(&mut rand), corner(&mut rand)];
-        s += &format!("f {}\n", c.map(|(v, t, n)| format!("{}/{}/{}", v + 1, t + 1, n + 1)).join(" "));
+        s += &format!(
+            "f {}\n",
+            c.map(|(v, t, n)| format!("{}/{}/{}", v + 1, t + 1, n + 1))
+                .join(" ")
+        );
         want.push(c.map(|k| {
             *number.entry(k).or_insert_with(|| {
                 first_use.push(k);
@@ -314,7 +312,19 @@ fn obj_vertices_are_the_distinct_tuples_in_first_use_order() {
     }
     let m = read_obj(s.as_bytes(), "tuples.obj", &opts()).unwrap();
     assert_eq!(m.indices, want);
-    assert_eq!(m.position_ids, first_use.iter().map(|k| k.0 as u32).collect::<Vec<_>>());
-    assert_eq!(m.uvs, first_use.iter().map(|k| [k.1 as f32 / 64.0, 0.5]).collect::<Vec<_>>());
-    assert!(first_use.iter().filter(|k| k.0 == 0).count() > 8 * nn as usize, "the map was not reached");
+    assert_eq!(
+        m.position_ids,
+        first_use.iter().map(|k| k.0 as u32).collect::<Vec<_>>()
+    );
+    assert_eq!(
+        m.uvs,
+        first_use
+            .iter()
+            .map(|k| [k.1 as f32 / 64.0, 0.5])
+            .collect::<Vec<_>>()
+    );
+    assert!(
+        first_use.iter().filter(|k| k.0 == 0).count() > 8 * nn as usize,
+        "the map was not reached"
+    );
 }

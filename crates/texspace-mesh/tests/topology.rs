@@ -3,6 +3,8 @@
 //! `-0.0` against `+0.0`, collapsed sides, repeated and non-manifold
 //! edges, and out-of-range indices.
 
+mod common;
+
 use std::collections::BTreeMap;
 use texspace_mesh::{Mesh, Topology};
 
@@ -51,13 +53,7 @@ fn reference(m: &Mesh) -> Topology {
 
 #[test]
 fn topology_follows_its_contract_on_random_meshes() {
-    let mut seed = 0x853c_49e6_748f_ea9bu64;
-    let mut rand = move |m: u64| {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        seed % m
-    };
+    let mut rand = common::xorshift(0x853c_49e6_748f_ea9bu64);
     for case in 0..300 {
         let points = 1 + rand(12) as u32;
         let verts = 1 + rand(30) as usize;
