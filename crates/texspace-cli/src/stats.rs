@@ -6,7 +6,7 @@ use anyhow::Result;
 use clap::Args;
 use serde_json::{json, Value};
 use std::path::PathBuf;
-use texspace::{analysis::ISOTROPY_TOLERANCE, analyze, batch, BatchOptions, MeshView, NormalScale, Real, Status};
+use texspace::{analysis::ISOTROPY_TOLERANCE, analyze_scales, batch, BatchOptions, MeshView, NormalScale, Real, Status};
 
 /// `texspace stats`.
 #[derive(Args, Debug)]
@@ -156,7 +156,7 @@ pub fn facts(m: &texspace_mesh::Mesh, near: f64, threads: Option<usize>, precisi
             let c32 = tri.map(|v| m.uvs[v as usize]);
             let p = tri.map(|v| m.positions[v as usize].map(f64::from));
             let c = c32.map(|v| v.map(f64::from));
-            let a = analyze(&p, &c, ISOTROPY_TOLERANCE);
+            let a = analyze_scales(&p, &c, ISOTROPY_TOLERANCE);
             // f64 has the numbers only where it finds the triangle ok (a
             // triangle degenerate in f64 and not in f32 has not been seen:
             // f32's threshold is 5e8 times coarser).

@@ -256,3 +256,61 @@ pub fn analyze<S: Real>(
     }
     a
 }
+
+/// What a whole-mesh report reads of [`analyze`] (the status, anisotropy,
+/// every rule's `b/a` and the isotropy test): the same values bit for bit,
+/// and the same status, without the axes.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BindingScales<S> {
+    /// As [`TriangleAnalysis::anisotropy`].
+    pub anisotropy: S,
+    /// As [`TriangleAnalysis::normal_scales`].
+    pub normal_scales: NormalScales<S>,
+    /// As [`TriangleAnalysis::isotropic`].
+    pub isotropic: bool,
+    /// As [`TriangleAnalysis::status`].
+    pub status: Status,
+}
+
+/// [`analyze`] less the axes (see [`BindingScales`]). Every number is
+/// computed by the same operations in the same order; the axes [`analyze`]
+/// also checks for finiteness are finite whenever `h` and `x` are (their
+/// components are bounded by `sqrt(h) + sqrt(x)`), so the status agrees.
+#[must_use]
+#[inline]
+pub fn analyze_scales<S: Real>(positions: &[[S; 3]; 3], uvs: &[[S; 2]; 3], tol: f64) -> BindingScales<S> {
+    let h = kernel::hrows(positions, uvs);
+    let g = kernel::guards(positions, uvs, &h);
+    let status = Status::from_guards(&g, false);
+    if !status.is_ok() {
+        return BindingScales { status, ..Default::default() };
+    }
+    let id2 = h.inv_delta * h.inv_delta;
+    let hh = h.hd2 * id2;
+    let xx = h.xd2 * id2;
+    let rr = kernel::dot3(h.b0, h.b1) * id2;
+    let l0 = kernel::l0_times_delta2(&h) * id2;
+    let l1 = h.n2 * id2 / l0;
+    let s0 = l0.sqrt();
+    let s1 = l1.sqrt();
+    let two = S::from_f64(2.0);
+    let n_len = h.n2.sqrt();
+    let scales = NormalScales {
+        isotropic: (kernel::dot3(h.q0, h.q0) / (h.d0[0] * h.d0[0] + h.d0[1] * h.d0[1])).sqrt(),
+        lower: s1,
+        upper: s0,
+        arithmetic: (s0 + s1) / two,
+        geometric: (n_len / h.delta.abs()).sqrt(),
+        harmonic: two * (n_len / h.delta.abs()) / (s0 + s1),
+        estimate: ((hh + xx) / two).sqrt(),
+    };
+    let anisotropy = (l0 / l1).sqrt();
+    let finite = [h.delta, n_len, hh, xx, rr, l0, l1, anisotropy]
+        .iter()
+        .chain([scales.isotropic, scales.lower, scales.upper, scales.arithmetic, scales.geometric, scales.harmonic, scales.estimate].iter())
+        .all(|v| v.to_f64().is_finite());
+    if !finite {
+        return BindingScales { status: Status::OUT_OF_RANGE, ..Default::default() };
+    }
+    BindingScales { anisotropy, normal_scales: scales, isotropic: isotropic_from(&h, tol), status }
+}

@@ -52,7 +52,7 @@ pub mod vertex;
 mod vertex_reduce;
 mod view;
 
-pub use analysis::{analyze, is_isotropic, NormalScales, TriangleAnalysis, ISOTROPY_TOLERANCE};
+pub use analysis::{analyze, analyze_scales, is_isotropic, BindingScales, NormalScales, TriangleAnalysis, ISOTROPY_TOLERANCE};
 pub use batch::{BatchError, BatchOptions, Lights, MeshView, Stores, Summary};
 pub use frame::{
     fallback_matrix, identity, texture_frame, texture_lights, texture_lights_with, Frame,
