@@ -51,6 +51,21 @@ fn reference(m: &Mesh) -> Topology {
     t
 }
 
+fn mesh(
+    positions: Vec<[f32; 3]>,
+    uvs: Vec<[f32; 2]>,
+    indices: Vec<[u32; 3]>,
+    position_ids: Vec<u32>,
+) -> Mesh {
+    Mesh {
+        positions,
+        uvs,
+        indices,
+        position_ids,
+        ..Mesh::default()
+    }
+}
+
 #[test]
 fn topology_follows_its_contract_on_random_meshes() {
     let mut rand = common::xorshift(0x853c_49e6_748f_ea9bu64);
@@ -79,13 +94,7 @@ fn topology_follows_its_contract_on_random_meshes() {
         let indices: Vec<[u32; 3]> = (0..tris)
             .map(|_| [index(&mut rand), index(&mut rand), index(&mut rand)])
             .collect();
-        let m = Mesh {
-            positions,
-            uvs,
-            indices,
-            position_ids,
-            ..Mesh::default()
-        };
+        let m = mesh(positions, uvs, indices, position_ids);
         assert_eq!(m.topology(), reference(&m), "case {case}: {m:?}");
     }
 }
@@ -98,13 +107,7 @@ fn a_tetrahedron_with_one_cut_edge() {
     let position_ids = vec![0, 1, 2, 3, 3];
     let indices = vec![[0, 1, 2], [0, 3, 1], [1, 3, 2], [2, 4, 0]];
     let positions = vec![[0.0; 3]; 5];
-    let m = Mesh {
-        positions,
-        uvs,
-        indices,
-        position_ids,
-        ..Mesh::default()
-    };
+    let m = mesh(positions, uvs, indices, position_ids);
     let t = m.topology();
     assert_eq!(t.edges, 6);
     assert!(t.boundary_edges.is_empty() && t.non_manifold_edges.is_empty());

@@ -136,6 +136,44 @@ fn isotropic_from<S: Real>(h: &Hrows<S>, tol: f64) -> bool {
     eq16 && eq17 && cosines
 }
 
+/// The plane metric's entries (Eq. 21), its eigenvalues (Eq. 22),
+/// `|n|` and every rule's `b/a` of an ok triangle: what [`analyze`] and
+/// [`analyze_scales`] share.
+struct Metric<S> {
+    hh: S,
+    xx: S,
+    rr: S,
+    l0: S,
+    l1: S,
+    n_len: S,
+    scales: NormalScales<S>,
+}
+
+#[inline]
+fn metric<S: Real>(h: &Hrows<S>) -> Metric<S> {
+    let id2 = h.inv_delta * h.inv_delta;
+    let hh = h.hd2 * id2;
+    let xx = h.xd2 * id2;
+    let rr = kernel::dot3(h.b0, h.b1) * id2;
+    // Eq. 22 for l0; l1 from l0·l1 = |n|²/Δ².
+    let l0 = kernel::l0_times_delta2(h) * id2;
+    let l1 = h.n2 * id2 / l0;
+    let s0 = l0.sqrt();
+    let s1 = l1.sqrt();
+    let two = S::from_f64(2.0);
+    let n_len = h.n2.sqrt();
+    let scales = NormalScales {
+        isotropic: (kernel::dot3(h.q0, h.q0) / (h.d0[0] * h.d0[0] + h.d0[1] * h.d0[1])).sqrt(),
+        lower: s1,
+        upper: s0,
+        arithmetic: (s0 + s1) / two,
+        geometric: (n_len / h.delta.abs()).sqrt(),
+        harmonic: two * (n_len / h.delta.abs()) / (s0 + s1),
+        estimate: ((hh + xx) / two).sqrt(),
+    };
+    Metric { hh, xx, rr, l0, l1, n_len, scales }
+}
+
 /// Analyse one triangle's binding (in the precision `S`). See
 /// [`TriangleAnalysis`]. `tol` is the isotropy tolerance.
 #[must_use]
@@ -158,26 +196,7 @@ pub fn analyze<S: Real>(
         a.status = status;
         return a;
     }
-    let id2 = h.inv_delta * h.inv_delta;
-    let hh = h.hd2 * id2;
-    let xx = h.xd2 * id2;
-    let rr = kernel::dot3(h.b0, h.b1) * id2;
-    // Eq. 22 for l0; l1 from l0·l1 = |n|²/Δ².
-    let l0 = kernel::l0_times_delta2(&h) * id2;
-    let l1 = h.n2 * id2 / l0;
-    let s0 = l0.sqrt();
-    let s1 = l1.sqrt();
-    let two = S::from_f64(2.0);
-    let n_len = h.n2.sqrt();
-    let scales = NormalScales {
-        isotropic: (kernel::dot3(h.q0, h.q0) / (h.d0[0] * h.d0[0] + h.d0[1] * h.d0[1])).sqrt(),
-        lower: s1,
-        upper: s0,
-        arithmetic: (s0 + s1) / two,
-        geometric: (n_len / h.delta.abs()).sqrt(),
-        harmonic: two * (n_len / h.delta.abs()) / (s0 + s1),
-        estimate: ((hh + xx) / two).sqrt(),
-    };
+    let Metric { hh, xx, rr, l0, l1, n_len, scales } = metric(&h);
     // Eigenvector of l0 for the symmetric [[h, r], [r, x]]: (l0 − x, r) or
     // (r, l0 − h), whichever has the larger component (the other loses digits).
     let (ex, ey) = if hh >= xx {
@@ -285,25 +304,7 @@ pub fn analyze_scales<S: Real>(positions: &[[S; 3]; 3], uvs: &[[S; 2]; 3], tol: 
     if !status.is_ok() {
         return BindingScales { status, ..Default::default() };
     }
-    let id2 = h.inv_delta * h.inv_delta;
-    let hh = h.hd2 * id2;
-    let xx = h.xd2 * id2;
-    let rr = kernel::dot3(h.b0, h.b1) * id2;
-    let l0 = kernel::l0_times_delta2(&h) * id2;
-    let l1 = h.n2 * id2 / l0;
-    let s0 = l0.sqrt();
-    let s1 = l1.sqrt();
-    let two = S::from_f64(2.0);
-    let n_len = h.n2.sqrt();
-    let scales = NormalScales {
-        isotropic: (kernel::dot3(h.q0, h.q0) / (h.d0[0] * h.d0[0] + h.d0[1] * h.d0[1])).sqrt(),
-        lower: s1,
-        upper: s0,
-        arithmetic: (s0 + s1) / two,
-        geometric: (n_len / h.delta.abs()).sqrt(),
-        harmonic: two * (n_len / h.delta.abs()) / (s0 + s1),
-        estimate: ((hh + xx) / two).sqrt(),
-    };
+    let Metric { hh, xx, rr, l0, l1, n_len, scales } = metric(&h);
     let anisotropy = (l0 / l1).sqrt();
     let finite = [h.delta, n_len, hh, xx, rr, l0, l1, anisotropy]
         .iter()
