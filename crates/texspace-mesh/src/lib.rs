@@ -35,6 +35,11 @@
 //!   files; a buffer no longer than its `byteLength`.
 //! * A glTF accessor without a buffer view (all zeros, optionally sparse) is
 //!   limited to 2^20 elements, so a tiny file cannot demand gigabytes.
+//! * OBJ and PLY are parsed as they are read ([`read_obj_from`],
+//!   [`read_ply_from`]; [`read_mesh`] and [`read_from`] use them), a block
+//!   at a time: the file is never held whole. A PLY's row counts are checked
+//!   against the input's length, when it is known, before anything is
+//!   allocated for them.
 
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
