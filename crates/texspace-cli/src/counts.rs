@@ -47,6 +47,20 @@ impl Counts {
         c
     }
 
+    /// The counts of two parts of a mesh together.
+    pub fn merge(&self, o: &Counts) -> Counts {
+        Counts {
+            triangles: self.triangles + o.triangles,
+            ok: self.ok + o.ok,
+            positions_only: self.positions_only + o.positions_only,
+            uvs_only: self.uvs_only + o.uvs_only,
+            both: self.both + o.both,
+            non_finite: self.non_finite + o.non_finite,
+            out_of_range: self.out_of_range + o.out_of_range,
+            mirrored: self.mirrored + o.mirrored,
+        }
+    }
+
     /// From the core's [`Summary`], whose `degenerate_positions` and
     /// `degenerate_uvs` both include status 3.
     pub fn from_summary(s: &Summary) -> Counts {

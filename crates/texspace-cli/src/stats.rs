@@ -6,6 +6,7 @@ use anyhow::Result;
 use clap::Args;
 use serde_json::{json, Value};
 use std::path::PathBuf;
+use crate::counts::Counts;
 use texspace::{analysis::ISOTROPY_TOLERANCE, analyze_scales, batch, BatchOptions, MeshView, NormalScale, Real, Status};
 
 /// `texspace stats`.
@@ -76,9 +77,17 @@ pub struct Fact {
 /// Per-triangle facts the report and the pictures share, and the
 /// whole-mesh figures computed from them.
 pub struct TriangleFacts {
+    /// Per triangle (empty unless asked for: the pictures need them).
     pub analysis: Vec<Fact>,
-    /// UV area below the near-degenerate threshold.
+    /// Per triangle: UV area below the near-degenerate threshold (empty
+    /// unless asked for).
     pub near_degenerate: Vec<bool>,
+    /// The statuses and `Δ < 0` counted.
+    pub counts: crate::counts::Counts,
+    /// Ok triangles passing the isotropy test (Eq. 16–17).
+    pub isotropic: usize,
+    /// Triangles whose UV area is below the near-degenerate threshold.
+    pub near_degenerate_count: usize,
     /// The nearest-rank median of twice the UV area, |Δ|, over every triangle.
     pub median_uv_area2: f64,
     /// [`PERCENTILES`] of the anisotropy, then of `b/a` under each of
@@ -115,14 +124,18 @@ fn mirrored_as<S: Real>(c: [[f32; 2]; 3]) -> bool {
 /// triangle is not ok), and twice the UV area.
 struct Task<'a> {
     first: usize,
-    facts: &'a mut [Fact],
+    len: usize,
+    /// Where the facts go (`None`: only counted).
+    facts: Option<&'a mut [Fact]>,
     columns: Vec<&'a mut [u64]>,
 }
 
 /// Analyse every triangle (f64), the status and `Δ < 0` of each decided
 /// in `precision` (the counts of [`crate::counts`]) by the batch engine,
 /// with the edge topology alongside and the distributions' percentiles.
-pub fn facts(m: &texspace_mesh::Mesh, near: f64, threads: Option<usize>, precision: crate::frames::Precision) -> Result<TriangleFacts> {
+/// `per_triangle`: keep [`TriangleFacts::analysis`] and
+/// [`TriangleFacts::near_degenerate`] (else only their counts).
+pub fn facts(m: &texspace_mesh::Mesh, near: f64, threads: Option<usize>, precision: crate::frames::Precision, per_triangle: bool) -> Result<TriangleFacts> {
     use crate::frames::Precision;
     use rayon::prelude::*;
     let t = m.indices.len();
@@ -130,26 +143,38 @@ pub fn facts(m: &texspace_mesh::Mesh, near: f64, threads: Option<usize>, precisi
         Precision::F32 => None,
         Precision::F64 => Some((m.positions.iter().map(|v| v.map(f64::from)).collect::<Vec<_>>(), m.uvs.iter().map(|v| v.map(f64::from)).collect::<Vec<_>>())),
     };
-    let mut analysis = vec![Fact::default(); t];
+    let mut analysis = if per_triangle { vec![Fact::default(); t] } else { Vec::new() };
+    let mut fact_chunks = analysis.chunks_mut(TASK);
     // The distributions as order-preserving keys ([`crate::ranks::key`]).
     let mut columns: Vec<Vec<u64>> = (0..=RULES.len() + 1).map(|_| vec![0; t]).collect();
     let mut col_chunks: Vec<_> = columns.iter_mut().map(|c| c.chunks_mut(TASK)).collect();
-    let tasks: Vec<Task> = analysis
-        .chunks_mut(TASK)
-        .enumerate()
-        .map(|(i, facts)| Task { first: i * TASK, facts, columns: col_chunks.iter_mut().map(|c| c.next().expect("as long")).collect() })
+    let tasks: Vec<Task> = (0..t.div_ceil(TASK))
+        .map(|i| Task {
+            first: i * TASK,
+            len: TASK.min(t - i * TASK),
+            facts: fact_chunks.next(),
+            columns: col_chunks.iter_mut().map(|c| c.next().expect("as long")).collect(),
+        })
         .collect();
-    drop(col_chunks);
+    drop((col_chunks, fact_chunks));
+    type Bufs = (Vec<[[f32; 3]; 3]>, Vec<[[f64; 3]; 3]>, Vec<Status>, Vec<Fact>);
     use crate::ranks::{key, Extent};
-    let run = |task: Task, bufs: &mut (Vec<[[f32; 3]; 3]>, Vec<[[f64; 3]; 3]>, Vec<Status>)| -> Result<[Extent; RULES.len() + 2]> {
-        let n = task.facts.len();
+    let run = |task: Task, bufs: &mut Bufs| -> Result<([Extent; RULES.len() + 2], Counts, usize)> {
+        let n = task.len;
         let st = &mut bufs.2;
         st.resize(n, Status::OK);
         match &wide {
             None => decide(&MeshView { positions: &m.positions, uvs: &m.uvs, indices: Some(&m.indices) }, task.first, &mut bufs.0, &mut st[..n])?,
             Some((p, c)) => decide(&MeshView { positions: p, uvs: c, indices: Some(&m.indices) }, task.first, &mut bufs.1, &mut st[..n])?,
         }
-        let Task { first, facts, mut columns } = task;
+        let Task { first, facts, mut columns, .. } = task;
+        let facts = match facts {
+            Some(f) => f,
+            None => {
+                bufs.3.resize(n, Fact::default());
+                &mut bufs.3[..n]
+            }
+        };
         let mut ext = [Extent::default(); RULES.len() + 2];
         for i in 0..n {
             let tri = m.indices[first + i];
@@ -185,7 +210,9 @@ pub fn facts(m: &texspace_mesh::Mesh, near: f64, threads: Option<usize>, precisi
             }
             put(RULES.len() + 1, key(uv_area2));
         }
-        Ok(ext)
+        let counts = Counts::from_statuses(facts.iter().map(|f| (f.status, f.mirrored)));
+        let isotropic = facts.iter().filter(|f| f.status.is_ok() && f.isotropic).count();
+        Ok((ext, counts, isotropic))
     };
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).build()?;
     // The topology (one thread) beside the analysis (the others, and this
@@ -193,7 +220,10 @@ pub fn facts(m: &texspace_mesh::Mesh, near: f64, threads: Option<usize>, precisi
     let (topology, ext) = pool.install(|| rayon::join(|| m.topology(), || tasks.into_par_iter().map_init(Default::default, |b, task| run(task, b)).collect::<Result<Vec<_>>>()));
     drop(wide);
     // Each task's range of each distribution, and the whole's.
-    let blocks = ext?;
+    let per_task = ext?;
+    let counts = per_task.iter().fold(Counts::default(), |a, b| a.merge(&b.1));
+    let isotropic = per_task.iter().map(|b| b.2).sum();
+    let blocks: Vec<_> = per_task.into_iter().map(|b| b.0).collect();
     let ext = blocks.iter().fold([Extent::default(); RULES.len() + 2], |a, b| std::array::from_fn(|j| a[j].merge(b[j])));
     let mut distributions: Vec<Option<Vec<f64>>> = pool.install(|| {
         columns
@@ -210,20 +240,21 @@ pub fn facts(m: &texspace_mesh::Mesh, near: f64, threads: Option<usize>, precisi
     let median_uv_area2 = distributions.pop().flatten().map_or(0.0, |p| p[0]);
     // Below the threshold: keys order as the values do.
     let below = key(near * median_uv_area2);
-    let near_degenerate = columns[RULES.len() + 1].iter().map(|&k| k < below).collect();
+    let areas = &columns[RULES.len() + 1];
+    let near_degenerate_count = areas.iter().filter(|&&k| k < below).count();
+    let near_degenerate = if per_triangle { areas.iter().map(|&k| k < below).collect() } else { Vec::new() };
     drop(columns);
-    Ok(TriangleFacts { analysis, near_degenerate, median_uv_area2, distributions, topology })
+    Ok(TriangleFacts { analysis, near_degenerate, counts, isotropic, near_degenerate_count, median_uv_area2, distributions, topology })
 }
 
 /// The report as JSON (the text form is printed from it).
 pub fn report(path: &std::path::Path, loaded: &LoadedMesh, f: &TriangleFacts, args: &StatsArgs) -> Value {
     let m = &loaded.mesh;
-    let a = &f.analysis;
-    let t = a.len();
-    let ok: Vec<&Fact> = a.iter().filter(|x| x.status.is_ok()).collect();
-    let counts = crate::counts::Counts::from_statuses(a.iter().map(|x| (x.status, x.mirrored)));
+    let counts = &f.counts;
+    let t = counts.triangles;
+    let ok = counts.ok;
     let mirrored = counts.mirrored;
-    let isotropic = ok.iter().filter(|x| x.isotropic).count();
+    let isotropic = f.isotropic;
     let frac = |n: usize, d: usize| if d == 0 { 0.0 } else { n as f64 / d as f64 };
     let topo = &f.topology;
     // No ok triangle: every percentile is null ("n/a"), not 0.
@@ -257,10 +288,10 @@ pub fn report(path: &std::path::Path, loaded: &LoadedMesh, f: &TriangleFacts, ar
             "out_of_range": counts.out_of_range,
         },
         "mirrored": mirrored,
-        "mirrored_fraction": frac(mirrored, ok.len()),
-        "mirrored_if_v_flipped": ok.len() - mirrored,
+        "mirrored_fraction": frac(mirrored, ok),
+        "mirrored_if_v_flipped": ok - mirrored,
         "isotropic": isotropic,
-        "isotropic_fraction": frac(isotropic, ok.len()),
+        "isotropic_fraction": frac(isotropic, ok),
         "anisotropy": aniso,
         "normal_scale": Value::Object(rules),
         "edges": topo.edges,
@@ -269,7 +300,7 @@ pub fn report(path: &std::path::Path, loaded: &LoadedMesh, f: &TriangleFacts, ar
         "non_manifold_edges": topo.non_manifold_edges.len(),
         "median_uv_area": median_area,
         "near_degenerate_threshold": args.near_degenerate,
-        "near_degenerate_uv": f.near_degenerate.iter().filter(|&&b| b).count(),
+        "near_degenerate_uv": f.near_degenerate_count,
     })
 }
 
@@ -351,7 +382,7 @@ pub fn run(args: &StatsArgs) -> Result<()> {
         None => None,
     };
     let loaded = mesh_frames::load(&args.mesh, args.flip_v, args.world)?;
-    let f = facts(&loaded.mesh, args.near_degenerate, args.threads, args.precision)?;
+    let f = facts(&loaded.mesh, args.near_degenerate, args.threads, args.precision, args.plot.is_some())?;
     let r = report(&args.mesh, &loaded, &f, args);
     if args.json {
         outln!("{}", serde_json::to_string_pretty(&r)?);
