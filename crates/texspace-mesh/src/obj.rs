@@ -6,7 +6,7 @@ use std::io::Read;
 
 use crate::error::{Location, MeshError};
 use crate::mesh::{Mesh, Primitive, ReadOptions, WeldState};
-use crate::stream::Source;
+use crate::stream::{Source, TokenError};
 
 const NO_NORMAL: u32 = u32::MAX;
 
@@ -36,7 +36,17 @@ pub fn read_obj(bytes: &[u8], file: &str, opts: &ReadOptions) -> Result<Mesh, Me
 ///
 /// * `total`: the input's length in bytes when known (for the progress
 ///   callback; `None` reports the bytes read so far as the total).
+///
+/// A line longer than 64 MiB is an error (no OBJ statement needs one; the
+/// limit bounds what a file without newlines can make the reader hold).
 pub fn read_obj_from<R: Read>(reader: R, total: Option<u64>, file: &str, opts: &ReadOptions) -> Result<Mesh, MeshError> {
+    read_obj_limited(reader, total, file, opts, MAX_LINE)
+}
+
+/// The longest line [`read_obj_from`] accepts.
+const MAX_LINE: usize = 1 << 26;
+
+fn read_obj_limited<R: Read>(reader: R, total: Option<u64>, file: &str, opts: &ReadOptions, max_line: usize) -> Result<Mesh, MeshError> {
     let mut src = Source::new(reader, total);
     let mut v: Vec<[f32; 3]> = Vec::new();
     let mut vt: Vec<[f32; 2]> = Vec::new();
@@ -52,7 +62,11 @@ pub fn read_obj_from<R: Read>(reader: R, total: Option<u64>, file: &str, opts: &
     let io = |source| MeshError::Io { file: file.to_string(), action: "cannot read", source };
     let mut lineno = 0usize;
 
-    while let Some((line, _)) = src.line().map_err(io)? {
+    let line_error = |e, lineno: usize| match e {
+        TokenError::Io(e) => io(e),
+        TokenError::TooLong => MeshError::malformed(file, Location::Line(lineno + 1), format!("line longer than {max_line} bytes")),
+    };
+    while let Some((line, _)) = src.line(max_line).map_err(|e| line_error(e, lineno))? {
         lineno += 1;
         let offset = src.offset();
         let raw = src.get(line);
@@ -346,6 +360,19 @@ fn parse_i64(tok: &[u8]) -> Option<i64> {
 
 #[cfg(test)]
 mod tests {
+    /// A line past the limit is refused, naming its line, before the rest
+    /// of it is read; lines within it read as usual.
+    #[test]
+    fn lines_longer_than_the_limit_are_refused() {
+        let opts = crate::ReadOptions::default();
+        let mut f = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\n".to_vec();
+        assert!(super::read_obj_limited(&f[..], None, "ok.obj", &opts, 64).is_ok());
+        f.extend(b"# ");
+        f.extend(std::iter::repeat_n(b'x', 10_000));
+        let e = super::read_obj_limited(&f[..], None, "long.obj", &opts, 4096).unwrap_err().to_string();
+        assert!(e.contains("long.obj") && e.contains("line 6") && e.contains("longer than 4096"), "{e}");
+    }
+
     /// The hand-written integer parse accepts and refuses what std's does.
     #[test]
     fn parse_i64_agrees_with_std() {

@@ -562,10 +562,16 @@ pub fn read_ply_from<R: Read>(reader: R, total: Option<u64>, file: &str, opts: &
 fn read_header<R: Read>(src: &mut Source<R>, file: &str) -> Result<Vec<u8>, MeshError> {
     let mut header = Vec::new();
     let mut first = true;
-    while let Some((line, ended)) = src.line().map_err(|source| MeshError::Io { file: file.to_string(), action: "cannot read", source })? {
+    let too_long = || MeshError::malformed(file, Location::File, format!("header longer than {MAX_HEADER} bytes (no end_header line)"));
+    loop {
+        let next = src.line(MAX_HEADER.saturating_sub(header.len())).map_err(|e| match e {
+            TokenError::Io(source) => MeshError::Io { file: file.to_string(), action: "cannot read", source },
+            TokenError::TooLong => too_long(),
+        })?;
+        let Some((line, ended)) = next else { break };
         let line = src.get(line);
         if header.len() + line.len() >= MAX_HEADER {
-            return Err(MeshError::malformed(file, Location::File, format!("header longer than {MAX_HEADER} bytes (no end_header line)")));
+            return Err(too_long());
         }
         header.extend_from_slice(line);
         if ended {

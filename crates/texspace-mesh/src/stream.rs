@@ -88,7 +88,8 @@ impl<R: Read> Source<R> {
     /// The next line without its `\n` (where it lies: [`Source::get`]), and
     /// whether one ended it; `None` at the end of the input. As
     /// `split(|&b| b == b'\n')` over the whole input, less a last empty line.
-    pub(crate) fn line(&mut self) -> io::Result<Option<(Range<usize>, bool)>> {
+    /// A line longer than `max` bytes is refused before more of it is read.
+    pub(crate) fn line(&mut self, max: usize) -> Result<Option<(Range<usize>, bool)>, TokenError> {
         let mut searched = 0;
         loop {
             if let Some(p) = memchr::memchr(b'\n', &self.buf[self.start + searched..self.end]) {
@@ -97,6 +98,9 @@ impl<R: Read> Source<R> {
                 return Ok(Some((line, true)));
             }
             searched = self.end - self.start;
+            if searched > max {
+                return Err(TokenError::TooLong);
+            }
             if self.eof {
                 if searched == 0 {
                     return Ok(None);
@@ -156,7 +160,7 @@ impl<R: Read> Source<R> {
     }
 }
 
-/// Why [`Source::token`] gave no token.
+/// Why [`Source::token`] or [`Source::line`] gave nothing.
 pub(crate) enum TokenError {
     Io(io::Error),
     TooLong,
