@@ -293,18 +293,6 @@ impl<S: Real> Chunk<S> {
     }
 }
 
-fn merge(a: Summary, b: Summary) -> Summary {
-    Summary {
-        triangles: a.triangles + b.triangles,
-        ok: a.ok + b.ok,
-        degenerate_positions: a.degenerate_positions + b.degenerate_positions,
-        degenerate_uvs: a.degenerate_uvs + b.degenerate_uvs,
-        non_finite: a.non_finite + b.non_finite,
-        out_of_range: a.out_of_range + b.out_of_range,
-        mirrored: a.mirrored + b.mirrored,
-    }
-}
-
 /// The key states, written by several parts at once, each only at the keys
 /// it owns.
 #[derive(Clone, Copy)]
@@ -376,7 +364,7 @@ fn part<S: Real>(mesh: &MeshView<S>, src: &Source<S>, cls: &Classes, first: usiz
     let mut t0 = first;
     while t0 < end {
         let n = CHUNK.min(end - t0);
-        sum = merge(sum, ch.load(mesh, src, cls, t0, n)?);
+        sum = sum.merge(ch.load(mesh, src, cls, t0, n)?);
         let owned = |key: u32| own.is_none_or(|o| o[key as usize].load(Relaxed) == p);
         for (tr, &g) in ch.tris[..n].iter().zip(&ch.groups[..n]) {
             for k in 0..3 {
@@ -462,7 +450,7 @@ fn run_here<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>, out: &m
     let mut shared = Vec::with_capacity(parts);
     for r in results {
         let (s, sh) = r?;
-        summary = merge(summary, s);
+        summary = summary.merge(s);
         shared.push(sh);
     }
     // The corners of shared keys, part after part: slot order.
