@@ -53,6 +53,7 @@ pub mod simd;
 pub mod vertex;
 mod vertex_fans;
 mod vertex_fast;
+mod vertex_records;
 mod vertex_reduce;
 mod view;
 

@@ -492,5 +492,5 @@ pub fn vertex_lights<S: Real>(
 
 /// The `f32` arctangent the per-vertex corner weights use (`y ≥ 0`): a
 /// polynomial within 4·2⁻²⁴ relative error of `atan2` on exact arguments.
-pub use crate::vertex_reduce::atan2_f32;
+pub use crate::vertex_records::atan2_f32;
 pub use crate::vertex_reduce::VertexScratch;

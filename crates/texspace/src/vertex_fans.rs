@@ -10,7 +10,8 @@ use crate::adjacency::Classes;
 use crate::fan::{self, Corner, HARD_EDGE_COSINE};
 use crate::scalar::Real;
 use crate::vertex::VertexStatus;
-use crate::vertex_reduce::{add_to, cross, scale, unit, zero, Tri, DEGENERATE};
+use crate::vertex_records::Tri;
+use crate::vertex_reduce::{add_to, cross, scale, unit, zero, DEGENERATE};
 use core::sync::atomic::{AtomicU32, Ordering::Relaxed};
 
 /// No fan.

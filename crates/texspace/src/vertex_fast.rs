@@ -29,7 +29,8 @@
 
 use crate::scalar::Real;
 use crate::vertex_fans::Acc;
-use crate::vertex_reduce::{Tri, DEGENERATE};
+use crate::vertex_records::Tri;
+use crate::vertex_reduce::DEGENERATE;
 
 /// Open paths followed per key.
 pub(crate) const CHAINS: usize = 3;

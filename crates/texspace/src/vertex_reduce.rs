@@ -46,13 +46,14 @@
 //! without mirrored and degenerate triangles.
 
 use crate::adjacency::Classes;
-use crate::batch::{self, corner_indices, BatchError, BatchOptions, MeshView, Stores, Summary, CHUNK};
+use crate::batch::{corner_indices, BatchError, BatchOptions, MeshView, Summary, CHUNK};
 use crate::frame::Status;
 use crate::par;
 use crate::scalar::Real;
 use crate::vertex::{VertexFrames, VertexStatus};
 use crate::vertex_fans::{Entry, FanOut, Gather, KeysOut};
 use crate::vertex_fast::{KeyState, COMPLEX, SEEN};
+use crate::vertex_records::{Chunk, Tri};
 use core::sync::atomic::{AtomicU32, AtomicU8, AtomicUsize, Ordering::Relaxed};
 
 /// Where the per-triangle frames come from.
@@ -61,21 +62,6 @@ pub(crate) enum Source<'a, S> {
     Frames(&'a [[[S; 3]; 3]], &'a [Status]),
     /// Computed here, chunk by chunk, with these options.
     Compute(&'a BatchOptions),
-}
-
-/// What a vertex needs of one triangle.
-#[derive(Clone, Copy, Default)]
-pub(crate) struct Tri<S> {
-    pub dpds: [S; 3],
-    pub dpdt: [S; 3],
-    /// Unit normal (OK triangles); the fallback matrix's third row otherwise.
-    pub n: [S; 3],
-    pub ba: S,
-    pub angle: [S; 3],
-    pub keys: [u32; 3],
-    /// `n̂` rounded towards zero to multiples of 1/127 (the fast path's
-    /// hard-edge test).
-    pub q: [i8; 3],
 }
 
 /// Group of a degenerate triangle.
@@ -148,151 +134,6 @@ pub(crate) fn unit<S: Real>(v: [S; 3]) -> Option<[S; 3]> {
     }
 }
 
-/// `atan2(y, x)` for `y ≥ 0` in `f32`: `a·P(a²)` on `a = min/max ∈ [0, 1]`
-/// (a least-squares fit of `atan(a)/a` in relative error, 1.6e-8 in exact
-/// arithmetic; below 4·2⁻²⁴ evaluated in `f32`, octant included). Zero for
-/// a zero or non-finite argument.
-#[inline(always)]
-pub fn atan2_f32(y: f32, x: f32) -> f32 {
-    const P: [f32; 9] = [
-        0.999_999_98,
-        -0.333_330_67,
-        0.199_924_84,
-        -0.142_025_7,
-        0.106_367_54,
-        -0.074_954_45,
-        0.042_587_608,
-        -0.016_005_03,
-        0.002_834_064_3,
-    ];
-    // Branch-free (selects), so that a loop over corners runs on vector lanes.
-    let ax = x.abs();
-    let swap = y > ax;
-    let lo = if swap { ax } else { y };
-    let hi = if swap { y } else { ax };
-    let a = lo / hi;
-    let t = a * a;
-    let mut p = P[8];
-    for &c in P[..8].iter().rev() {
-        p = p * t + c;
-    }
-    let r = a * p;
-    let r = if swap { core::f32::consts::FRAC_PI_2 - r } else { r };
-    let r = if x < 0.0 { core::f32::consts::PI - r } else { r };
-    #[allow(clippy::eq_op)]
-    let finite = hi > 0.0 && hi < f32::INFINITY && lo == lo;
-    if finite {
-        r
-    } else {
-        0.0
-    }
-}
-
-/// The angle between `e1` and `e2`: `atan2(|e1 × e2|, e1 · e2)`.
-#[inline(always)]
-fn angle<S: Real>(e1: [S; 3], e2: [S; 3]) -> S {
-    let c = cross(e1, e2);
-    let (y, x) = (dot(c, c).sqrt(), dot(e1, e2));
-    if S::EPSILON > 1e-10 {
-        S::from_f64(atan2_f32(y.to_f64() as f32, x.to_f64() as f32) as f64)
-    } else {
-        let a = y.to_f64().atan2(x.to_f64());
-        S::from_f64(if a.is_finite() { a } else { 0.0 })
-    }
-}
-
-/// The corner angles (in positional space) of triangles `0..n` from their
-/// corner positions, `p[corner][axis][triangle]`: one plane per coordinate,
-/// each sliced to `n` first so that the loop has no bounds checks and runs
-/// on vector lanes.
-fn corner_angles<S: Real>(p: &[[Vec<S>; 3]; 3], out: &mut [[S; 3]]) {
-    let n = out.len();
-    let pl = |k: usize, a: usize| &p[k][a][..n];
-    let (ax, ay, az) = (pl(0, 0), pl(0, 1), pl(0, 2));
-    let (bx, by, bz) = (pl(1, 0), pl(1, 1), pl(1, 2));
-    let (cx, cy, cz) = (pl(2, 0), pl(2, 1), pl(2, 2));
-    for i in 0..n {
-        let (a, b, c) = ([ax[i], ay[i], az[i]], [bx[i], by[i], bz[i]], [cx[i], cy[i], cz[i]]);
-        out[i] = [angle(sub(b, a), sub(c, a)), angle(sub(c, b), sub(a, b)), angle(sub(a, c), sub(b, c))];
-    }
-}
-
-/// One triangle reduced to what the gather needs, and its sign group.
-fn reduce<S: Real>(mesh: &MeshView<S>, ix: [usize; 3], cls: &Classes, m: &[[S; 3]; 3], st: Status) -> (Tri<S>, u8) {
-    let keys = ix.map(|v| cls.key_of(v));
-    if !st.is_ok() {
-        return (Tri { dpds: m[0], dpdt: m[1], n: m[2], keys, ..Default::default() }, DEGENERATE);
-    }
-    let c = ix.map(|v| mesh.uvs[v]);
-    let d0 = [c[1][0] - c[0][0], c[1][1] - c[0][1]];
-    let d1 = [c[2][0] - c[1][0], c[2][1] - c[1][1]];
-    let group = ((d0[0] * d1[1] - d1[0] * d0[1]) < zero()) as u8;
-    // |(b/a)·n̂| = b/a, and n̂ (as `unit` gives it).
-    let ba = dot(m[2], m[2]).sqrt();
-    let n = if ba > S::from_f64(1e-300) && ba.to_f64().is_finite() { scale(m[2], S::from_f64(1.0) / ba) } else { [zero(); 3] };
-    let tri = Tri {
-        dpds: m[0],
-        dpdt: m[1],
-        n,
-        ba,
-        angle: [zero(); 3],
-        keys,
-        q: n.map(|x| (x.to_f64() * 127.0) as i32 as i8),
-    };
-    (tri, group)
-}
-
-
-/// The triangle stage's buffers for one chunk.
-#[derive(Default)]
-struct Chunk<S> {
-    mb: Vec<[[S; 3]; 3]>,
-    sb: Vec<Status>,
-    pos: [[Vec<S>; 3]; 3],
-    angles: Vec<[S; 3]>,
-    tris: Vec<Tri<S>>,
-    groups: Vec<u8>,
-}
-
-impl<S: Real> Chunk<S> {
-    /// The records and sign groups of triangles `t0 .. t0 + n` (`n ≤ CHUNK`)
-    /// of `mesh`, and the kernel's summary of them.
-    fn load(&mut self, mesh: &MeshView<S>, src: &Source<S>, cls: &Classes, t0: usize, n: usize) -> Result<Summary, BatchError> {
-        let nv = mesh.positions.len();
-        let mut sum = Summary::default();
-        let (ms, ss): (&[[[S; 3]; 3]], &[Status]) = match src {
-            Source::Frames(f, s) => (&f[t0..t0 + n], &s[t0..t0 + n]),
-            Source::Compute(opts) => {
-                self.mb.resize(n, [[zero::<S>(); 3]; 3]);
-                self.sb.resize(n, Status::OK);
-                let one = BatchOptions { threads: Some(1), stores: Stores::Cached, ..**opts };
-                sum = batch::frames_range(mesh, &one, t0, &mut self.mb[..n], &mut self.sb[..n])?;
-                (&self.mb[..n], &self.sb[..n])
-            }
-        };
-        for plane in self.pos.iter_mut().flatten() {
-            plane.resize(n, zero());
-        }
-        self.angles.resize(n, [zero(); 3]);
-        self.tris.resize(n, Tri::default());
-        self.groups.resize(n, 0);
-        for i in 0..n {
-            let ix = corner_indices(mesh, t0 + i, nv)?;
-            for (k, &v) in ix.iter().enumerate() {
-                for a in 0..3 {
-                    self.pos[k][a][i] = mesh.positions[v][a];
-                }
-            }
-            (self.tris[i], self.groups[i]) = reduce(mesh, ix, cls, &ms[i], ss[i]);
-        }
-        corner_angles(&self.pos, &mut self.angles[..n]);
-        for (t, a) in self.tris[..n].iter_mut().zip(&self.angles) {
-            t.angle = *a;
-        }
-        Ok(sum)
-    }
-}
-
 /// The key states, written by several parts at once, each only at the keys
 /// it owns.
 #[derive(Clone, Copy)]
@@ -324,6 +165,7 @@ fn fit<T: Clone>(v: &mut Vec<T>, n: usize, x: T) {
 
 /// The owner of every key: the part all of its corners lie in, or
 /// [`SHARED`]; also checks every index.
+#[inline(never)]
 fn owners<S: Real>(mesh: &MeshView<S>, cls: &Classes, bounds: &[usize], own: &mut Vec<AtomicU8>) -> Result<(), BatchError> {
     let nv = mesh.positions.len();
     own.truncate(nv);
@@ -357,6 +199,7 @@ type PartOut<S> = Result<(Summary, Vec<(Tri<S>, u8, u8)>), BatchError>;
 
 /// Stage 1 for triangles `first..end`, part `p`.
 #[allow(clippy::too_many_arguments)]
+#[inline(never)]
 fn part<S: Real>(mesh: &MeshView<S>, src: &Source<S>, cls: &Classes, first: usize, end: usize, p: u8, own: Option<&[AtomicU8]>, states: States<S>, refd: Option<&[AtomicU8]>) -> PartOut<S> {
     let mut ch = Chunk::default();
     let mut sum = Summary::default();
@@ -366,17 +209,18 @@ fn part<S: Real>(mesh: &MeshView<S>, src: &Source<S>, cls: &Classes, first: usiz
         let n = CHUNK.min(end - t0);
         sum = sum.merge(ch.load(mesh, src, cls, t0, n)?);
         let owned = |key: u32| own.is_none_or(|o| o[key as usize].load(Relaxed) == p);
-        for (tr, &g) in ch.tris[..n].iter().zip(&ch.groups[..n]) {
-            for k in 0..3 {
-                let key = tr.keys[k];
+        let rows = ch.rows(src, n);
+        for i in 0..n {
+            let (tr, g) = (rows.tri(i), rows.groups[i]);
+            for (k, &key) in tr.keys.iter().enumerate() {
                 if owned(key) {
                     // SAFETY: this part owns `key` (or is the only part): no
                     // other thread touches its state during this stage.
                     #[allow(unsafe_code)]
                     let st = unsafe { states.at(key) };
-                    st.add(tr, g, k, key);
+                    st.add(&tr, g, k, key);
                 } else {
-                    shared.push((*tr, g, k as u8));
+                    shared.push((tr, g, k as u8));
                 }
             }
         }
@@ -459,44 +303,24 @@ fn run_here<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>, out: &m
         state[key as usize].add(&tr, g, k as usize, key);
     }
     // Stage 2: what each key is.
-    let class = &mut scratch.class;
-    fit(class, nv, NO_CORNERS);
-    let complex = AtomicUsize::new(0);
-    {
-        let mut items = Vec::with_capacity(nv.div_ceil(VERTICES_PER_ITEM));
-        let (mut sr, mut cr) = (&mut state[..], &mut class[..]);
-        while !sr.is_empty() {
-            let n = VERTICES_PER_ITEM.min(sr.len());
-            let (a, b) = sr.split_at_mut(n);
-            let (c, d) = cr.split_at_mut(n);
-            items.push((a, c));
-            (sr, cr) = (b, d);
-        }
-        par::each(items, |_, (st, cl)| {
-            let mut n = 0;
-            for (s, c) in st.iter_mut().zip(cl.iter_mut()) {
-                if exact_only && s.flags != 0 {
-                    s.flags |= COMPLEX;
-                }
-                *c = if s.settle() {
-                    n += 1;
-                    EXACT
-                } else if s.flags & SEEN != 0 {
-                    ONE_FAN
-                } else {
-                    NO_CORNERS
-                };
-            }
-            complex.fetch_add(n, Relaxed);
-        });
-    }
+    let complex = classify(&mut scratch.state, &mut scratch.class, nv, exact_only);
     let state = &scratch.state[..];
     let class = &scratch.class[..];
     // Stage 3.
-    let exact = if complex.into_inner() > 0 { exact(mesh, cls, src, class)? } else { Exact::default() };
+    let exact = if complex > 0 { exact(mesh, cls, src, class)? } else { Exact::default() };
+    // Stage 4: numbering in input-vertex order, then the vertices.
+    number(cls, class, &exact, refd, &mut scratch.base, nv);
+    let base = &scratch.base[..];
+    write_vertices(cls, state, class, &exact, base, out, nv);
+    // Stage 5: the index list over the output vertices.
+    write_indices(mesh, &exact, base, &mut out.indices, t);
+    Ok(summary)
+}
+
+/// Stage 4a: `base[v]`, the first output vertex of input vertex `v`.
+#[inline(never)]
+fn number<S: Real>(cls: &Classes, class: &[u8], exact: &Exact<S>, refd: Option<&[AtomicU8]>, base: &mut Vec<u32>, nv: usize) {
     let is_complex = |v: usize| class[cls.key_of(v) as usize] == EXACT;
-    // Stage 4: numbering in input-vertex order.
-    let base = &mut scratch.base;
     fit(base, nv + 1, 0);
     base[0] = 0;
     for v in 0..nv {
@@ -509,7 +333,12 @@ fn run_here<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>, out: &m
         };
         base[v + 1] = base[v] + c;
     }
-    let base = &scratch.base[..];
+}
+
+/// Stage 4b: the output vertices.
+#[inline(never)]
+fn write_vertices<S: Real>(cls: &Classes, state: &[KeyState<S>], class: &[u8], exact: &Exact<S>, base: &[u32], out: &mut VertexFrames<S>, nv: usize) {
+    let is_complex = |v: usize| class[cls.key_of(v) as usize] == EXACT;
     let n_out = base[nv] as usize;
     fit(&mut out.dpds, n_out, [zero(); 3]);
     fit(&mut out.dpdt, n_out, [zero(); 3]);
@@ -556,10 +385,14 @@ fn run_here<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>, out: &m
             }
         });
     }
-    // Stage 5: the index list over the output vertices.
-    fit(&mut out.indices, t, [0; 3]);
-    let ex = &exact;
-    par::chunks_mut(&mut out.indices, CHUNK, |t0, chunk| {
+}
+
+/// Stage 5: the index list over the output vertices.
+#[inline(never)]
+fn write_indices<S: Real>(mesh: &MeshView<S>, exact: &Exact<S>, base: &[u32], indices: &mut Vec<[u32; 3]>, t: usize) {
+    fit(indices, t, [0; 3]);
+    let ex = exact;
+    par::chunks_mut(indices, CHUNK, |t0, chunk| {
         let mut at = ex.slots.partition_point(|&s| (s as usize) < 3 * t0);
         if ex.slots.get(at).is_none_or(|&s| s as usize >= 3 * (t0 + chunk.len())) {
             // No corner of this chunk went through the exact path.
@@ -580,10 +413,45 @@ fn run_here<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>, out: &m
             }
         }
     });
-    Ok(summary)
+}
+
+/// Stage 2: settle every key state and record what it is in `class`;
+/// returns the number of keys left to the exact path.
+#[inline(never)]
+fn classify<S: Real>(state: &mut [KeyState<S>], class: &mut Vec<u8>, nv: usize, exact_only: bool) -> usize {
+    fit(class, nv, NO_CORNERS);
+    let complex = AtomicUsize::new(0);
+    let mut items = Vec::with_capacity(nv.div_ceil(VERTICES_PER_ITEM));
+    let (mut sr, mut cr) = (state, &mut class[..]);
+    while !sr.is_empty() {
+        let n = VERTICES_PER_ITEM.min(sr.len());
+        let (a, b) = sr.split_at_mut(n);
+        let (c, d) = cr.split_at_mut(n);
+        items.push((a, c));
+        (sr, cr) = (b, d);
+    }
+    par::each(items, |_, (st, cl)| {
+        let mut n = 0;
+        for (s, c) in st.iter_mut().zip(cl.iter_mut()) {
+            if exact_only && s.flags != 0 {
+                s.flags |= COMPLEX;
+            }
+            *c = if s.settle() {
+                n += 1;
+                EXACT
+            } else if s.flags & SEEN != 0 {
+                ONE_FAN
+            } else {
+                NO_CORNERS
+            };
+        }
+        complex.fetch_add(n, Relaxed);
+    });
+    complex.into_inner()
 }
 
 /// Stage 3: the keys marked [`COMPLEX`], by the exact path.
+#[inline(never)]
 fn exact<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>, class: &[u8]) -> Result<Exact<S>, BatchError> {
     let t = mesh.triangle_count()?;
     let nv = mesh.positions.len();
@@ -625,9 +493,8 @@ fn exact<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>, class: &[u
         let mut ch = Chunk::default();
         let m = CHUNK.min(n - c * CHUNK);
         ch.load(&sub, &sub_src, cls, c * CHUNK, m)?;
-        ch.tris.truncate(m);
-        ch.groups.truncate(m);
-        Ok((ch.tris, ch.groups))
+        let rows = ch.rows(&sub_src, m);
+        Ok(((0..m).map(|i| rows.tri(i)).collect(), rows.groups.to_vec()))
     });
     let (mut tris, mut groups) = (Vec::with_capacity(n), Vec::with_capacity(n));
     for r in recs {

@@ -1,0 +1,281 @@
+//! The triangle stage of the per-vertex driver ([`crate::vertex_reduce`]):
+//! one chunk of triangles at a time, the batch kernel's frames reduced to
+//! what a vertex needs of each triangle (a **record**: `∂p/∂s`, `∂p/∂t`,
+//! `n̂`, `b/a`, the three corner angles, the corners' pooling keys, the
+//! rounded normal of the fast path's hard-edge test, the sign group).
+//!
+//! The records are kept one plane per quantity, so that the reduction
+//! (`b/a = |(b/a)·n̂|`, `n̂`, the corner angles) runs on vector lanes: the
+//! widest the machine has (AVX2, chosen at run time, on x86-64). Vector
+//! lanes compute each lane as the scalar code would (no operation is fused
+//! or reordered), so the records are the same bits on every machine.
+
+use crate::adjacency::Classes;
+use crate::batch::{self, corner_indices, BatchError, BatchOptions, MeshView, Stores, Summary};
+use crate::frame::Status;
+use crate::scalar::Real;
+use crate::vertex_reduce::{cross, dot, scale, sub, zero, Source, DEGENERATE};
+
+/// What a vertex needs of one triangle (the exact path keeps these).
+#[derive(Clone, Copy, Default)]
+pub(crate) struct Tri<S> {
+    pub dpds: [S; 3],
+    pub dpdt: [S; 3],
+    /// Unit normal (OK triangles); the fallback matrix's third row otherwise.
+    pub n: [S; 3],
+    pub ba: S,
+    pub angle: [S; 3],
+    pub keys: [u32; 3],
+    /// `n̂` rounded towards zero to multiples of 1/127 (the fast path's
+    /// hard-edge test).
+    pub q: [i8; 3],
+}
+
+/// `atan2(y, x)` for `y ≥ 0` in `f32`: `a·P(a²)` on `a = min/max ∈ [0, 1]`
+/// (a least-squares fit of `atan(a)/a` in relative error, 1.6e-8 in exact
+/// arithmetic; below 4·2⁻²⁴ evaluated in `f32`, octant included). Zero for
+/// a zero or non-finite argument.
+#[inline(always)]
+pub fn atan2_f32(y: f32, x: f32) -> f32 {
+    const P: [f32; 9] = [
+        0.999_999_98,
+        -0.333_330_67,
+        0.199_924_84,
+        -0.142_025_7,
+        0.106_367_54,
+        -0.074_954_45,
+        0.042_587_608,
+        -0.016_005_03,
+        0.002_834_064_3,
+    ];
+    // Branch-free (selects), so that a loop over corners runs on vector lanes.
+    let ax = x.abs();
+    let swap = y > ax;
+    let lo = if swap { ax } else { y };
+    let hi = if swap { y } else { ax };
+    let a = lo / hi;
+    let t = a * a;
+    let mut p = P[8];
+    for &c in P[..8].iter().rev() {
+        p = p * t + c;
+    }
+    let r = a * p;
+    let r = if swap { core::f32::consts::FRAC_PI_2 - r } else { r };
+    let r = if x < 0.0 { core::f32::consts::PI - r } else { r };
+    #[allow(clippy::eq_op)]
+    let finite = hi > 0.0 && hi < f32::INFINITY && lo == lo;
+    if finite {
+        r
+    } else {
+        0.0
+    }
+}
+
+/// The angle between `e1` and `e2`: `atan2(|e1 × e2|, e1 · e2)`.
+#[inline(always)]
+fn angle<S: Real>(e1: [S; 3], e2: [S; 3]) -> S {
+    let c = cross(e1, e2);
+    let (y, x) = (dot(c, c).sqrt(), dot(e1, e2));
+    if S::EPSILON > 1e-10 {
+        S::from_f64(atan2_f32(y.to_f64() as f32, x.to_f64() as f32) as f64)
+    } else {
+        let a = y.to_f64().atan2(x.to_f64());
+        S::from_f64(if a.is_finite() { a } else { 0.0 })
+    }
+}
+
+/// One chunk's records, one plane per quantity.
+#[derive(Default)]
+pub(crate) struct Chunk<S> {
+    /// The kernel's frames (`[∂p/∂s; ∂p/∂t; (b/a)·n̂]`) and statuses.
+    mb: Vec<[[S; 3]; 3]>,
+    sb: Vec<Status>,
+    /// Corner positions, `pos[corner][axis][triangle]`.
+    pos: [[Vec<S>; 3]; 3],
+    /// Where this chunk's frames are (`mb`, or the caller's).
+    from: usize,
+    n: [Vec<S>; 3],
+    ba: Vec<S>,
+    angle: [Vec<S>; 3],
+    q: [Vec<i8>; 3],
+    keys: Vec<[u32; 3]>,
+    groups: Vec<u8>,
+}
+
+/// A loaded chunk's planes, each sliced to its `n` triangles.
+pub(crate) struct Rows<'a, S> {
+    m: &'a [[[S; 3]; 3]],
+    n: [&'a [S]; 3],
+    ba: &'a [S],
+    angle: [&'a [S]; 3],
+    q: [&'a [i8]; 3],
+    pub keys: &'a [[u32; 3]],
+    pub groups: &'a [u8],
+}
+
+impl<S: Real> Rows<'_, S> {
+    /// The record of triangle `i` of the chunk.
+    #[inline(always)]
+    pub fn tri(&self, i: usize) -> Tri<S> {
+        let m = &self.m[i];
+        Tri {
+            dpds: m[0],
+            dpdt: m[1],
+            n: self.n.map(|p| p[i]),
+            ba: self.ba[i],
+            angle: self.angle.map(|p| p[i]),
+            keys: self.keys[i],
+            q: self.q.map(|p| p[i]),
+        }
+    }
+}
+
+/// `v[..n]`, resized (the contents are overwritten by the caller).
+fn size<T: Clone + Default>(v: &mut Vec<T>, n: usize) {
+    if v.len() != n {
+        v.resize(n, T::default());
+    }
+}
+
+impl<S: Real> Chunk<S> {
+    /// The records and sign groups of triangles `t0 .. t0 + n` (`n ≤ CHUNK`)
+    /// of `mesh`, and the kernel's summary of them.
+    pub fn load(&mut self, mesh: &MeshView<S>, src: &Source<S>, cls: &Classes, t0: usize, n: usize) -> Result<Summary, BatchError> {
+        let nv = mesh.positions.len();
+        let mut sum = Summary::default();
+        let ss: &[Status] = match src {
+            Source::Frames(_, s) => {
+                self.from = t0;
+                &s[t0..t0 + n]
+            }
+            Source::Compute(opts) => {
+                size(&mut self.mb, n);
+                size(&mut self.sb, n);
+                let one = BatchOptions { threads: Some(1), stores: Stores::Cached, ..**opts };
+                sum = batch::frames_range(mesh, &one, t0, &mut self.mb[..n], &mut self.sb[..n])?;
+                &self.sb[..n]
+            }
+        };
+        for plane in self.pos.iter_mut().flatten().chain(self.n.iter_mut()).chain(self.angle.iter_mut()) {
+            size(plane, n);
+        }
+        size(&mut self.ba, n);
+        for plane in &mut self.q {
+            size(plane, n);
+        }
+        size(&mut self.keys, n);
+        size(&mut self.groups, n);
+        // Gather (per triangle): positions into planes, keys, sign group.
+        {
+            let [p0, p1, p2] = &mut self.pos;
+            let mut planes = [p0, p1, p2].map(|[x, y, z]| [&mut x[..n], &mut y[..n], &mut z[..n]]);
+            let (keys, groups) = (&mut self.keys[..n], &mut self.groups[..n]);
+            for i in 0..n {
+                let ix = corner_indices(mesh, t0 + i, nv)?;
+                for (k, pl) in planes.iter_mut().enumerate() {
+                    let p = mesh.positions[ix[k]];
+                    pl[0][i] = p[0];
+                    pl[1][i] = p[1];
+                    pl[2][i] = p[2];
+                }
+                keys[i] = ix.map(|v| cls.key_of(v));
+                let c = ix.map(|v| mesh.uvs[v]);
+                let d0 = [c[1][0] - c[0][0], c[1][1] - c[0][1]];
+                let d1 = [c[2][0] - c[1][0], c[2][1] - c[1][1]];
+                groups[i] = ((d0[0] * d1[1] - d1[0] * d0[1]) < zero()) as u8;
+            }
+        }
+        let ms: &[[[S; 3]; 3]] = match src {
+            Source::Frames(f, _) => &f[t0..t0 + n],
+            Source::Compute(_) => &self.mb[..n],
+        };
+        reduce(ms, &self.pos, &mut self.n, &mut self.ba, &mut self.angle, &mut self.q, n);
+        // Degenerate triangles (rare): the fallback matrix's rows, no angle.
+        for (i, st) in ss.iter().enumerate() {
+            if !st.is_ok() {
+                self.groups[i] = DEGENERATE;
+                self.ba[i] = zero();
+                for k in 0..3 {
+                    self.n[k][i] = ms[i][2][k];
+                    self.angle[k][i] = zero();
+                    self.q[k][i] = 0;
+                }
+            }
+        }
+        Ok(sum)
+    }
+
+    /// The planes of the `n` triangles last loaded from `src` (as given
+    /// to [`Chunk::load`]).
+    #[inline(always)]
+    pub fn rows<'a>(&'a self, src: &'a Source<S>, n: usize) -> Rows<'a, S> {
+        let m = match src {
+            Source::Frames(f, _) => &f[self.from..self.from + n],
+            Source::Compute(_) => &self.mb[..n],
+        };
+        Rows {
+            m,
+            n: [0, 1, 2].map(|k| &self.n[k][..n]),
+            ba: &self.ba[..n],
+            angle: [0, 1, 2].map(|k| &self.angle[k][..n]),
+            q: [0, 1, 2].map(|k| &self.q[k][..n]),
+            keys: &self.keys[..n],
+            groups: &self.groups[..n],
+        }
+    }
+}
+
+/// The planes' part of the records: `b/a`, `n̂`, its rounding and the
+/// corner angles of triangles `0..n`, on the widest vector lanes there are.
+fn reduce<S: Real>(ms: &[[[S; 3]; 3]], pos: &[[Vec<S>; 3]; 3], n_out: &mut [Vec<S>; 3], ba: &mut [S], ang: &mut [Vec<S>; 3], q: &mut [Vec<i8>; 3], n: usize) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::simd::avx2_available() {
+        // SAFETY: the CPU has AVX2 (checked just above).
+        #[allow(unsafe_code)]
+        unsafe {
+            return reduce_avx2(ms, pos, n_out, ba, ang, q, n);
+        }
+    }
+    reduce_lanes(ms, pos, n_out, ba, ang, q, n)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(unsafe_code)]
+unsafe fn reduce_avx2<S: Real>(ms: &[[[S; 3]; 3]], pos: &[[Vec<S>; 3]; 3], n_out: &mut [Vec<S>; 3], ba: &mut [S], ang: &mut [Vec<S>; 3], q: &mut [Vec<i8>; 3], n: usize) {
+    reduce_lanes(ms, pos, n_out, ba, ang, q, n)
+}
+
+/// The loops of [`reduce`], each plane sliced to `n` first (no bounds
+/// checks: the loops run on vector lanes).
+#[inline(always)]
+fn reduce_lanes<S: Real>(ms: &[[[S; 3]; 3]], pos: &[[Vec<S>; 3]; 3], n_out: &mut [Vec<S>; 3], ba: &mut [S], ang: &mut [Vec<S>; 3], q: &mut [Vec<i8>; 3], n: usize) {
+    let ms = &ms[..n];
+    let ba = &mut ba[..n];
+    let [nx, ny, nz] = n_out;
+    let (nx, ny, nz) = (&mut nx[..n], &mut ny[..n], &mut nz[..n]);
+    let [qx, qy, qz] = q;
+    let (qx, qy, qz) = (&mut qx[..n], &mut qy[..n], &mut qz[..n]);
+    let round = |x: S| (x.to_f64() * 127.0) as i32 as i8;
+    for i in 0..n {
+        let m2 = ms[i][2];
+        // |(b/a)·n̂| = b/a, and n̂ (as `unit` gives it).
+        let b = dot(m2, m2).sqrt();
+        let u = if b > S::from_f64(1e-300) && b.to_f64().is_finite() { scale(m2, S::from_f64(1.0) / b) } else { [zero(); 3] };
+        ba[i] = b;
+        (nx[i], ny[i], nz[i]) = (u[0], u[1], u[2]);
+        (qx[i], qy[i], qz[i]) = (round(u[0]), round(u[1]), round(u[2]));
+    }
+    let pl = |k: usize, a: usize| &pos[k][a][..n];
+    let (ax, ay, az) = (pl(0, 0), pl(0, 1), pl(0, 2));
+    let (bx, by, bz) = (pl(1, 0), pl(1, 1), pl(1, 2));
+    let (cx, cy, cz) = (pl(2, 0), pl(2, 1), pl(2, 2));
+    let [w0, w1, w2] = ang;
+    let (w0, w1, w2) = (&mut w0[..n], &mut w1[..n], &mut w2[..n]);
+    for i in 0..n {
+        let (a, b, c) = ([ax[i], ay[i], az[i]], [bx[i], by[i], bz[i]], [cx[i], cy[i], cz[i]]);
+        w0[i] = angle(sub(b, a), sub(c, a));
+        w1[i] = angle(sub(c, b), sub(a, b));
+        w2[i] = angle(sub(a, c), sub(b, c));
+    }
+}
