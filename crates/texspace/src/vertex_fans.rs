@@ -10,7 +10,7 @@ use crate::adjacency::Classes;
 use crate::fan::{self, Corner, HARD_EDGE_COSINE};
 use crate::scalar::Real;
 use crate::vertex::VertexStatus;
-use crate::vertex_records::Tri;
+use crate::vertex_records::{vec3, Tri, BA, DPDS, DPDT, N, PACKED, W};
 use crate::vertex_reduce::{add_to, cross, scale, unit, zero, DEGENERATE};
 use core::sync::atomic::{AtomicU32, Ordering::Relaxed};
 
@@ -40,35 +40,39 @@ pub(crate) struct KeysOut<S> {
     pub verts: Vec<(u32, u32, u32)>,
 }
 
-/// Running sums of one fan.
-#[derive(Clone, Copy, Default)]
+/// Running sums of one fan, packed as the records' values
+/// ([`Tri::v`]): the angle sum, then `Σ w·∂p/∂s`, `Σ w·∂p/∂t`, `Σ w·n̂`,
+/// `Σ w·b/a`.
+#[derive(Clone, Copy)]
 pub(crate) struct Acc<S> {
-    pub w: S,
-    pub dpds: [S; 3],
-    pub dpdt: [S; 3],
-    pub n: [S; 3],
-    pub ba: S,
+    pub s: [S; PACKED],
+}
+
+impl<S: Real> Default for Acc<S> {
+    fn default() -> Self {
+        Acc { s: [zero(); PACKED] }
+    }
 }
 
 impl<S: Real> Acc<S> {
     /// Add one corner of weight `w` (the corner angle): the one order of
-    /// operations both paths use, so that they agree bit for bit.
+    /// operations both paths use, so that they agree bit for bit (each sum
+    /// `s + w·x`, the weight's own as `s + w·1`).
     #[inline(always)]
     pub fn add(&mut self, tr: &Tri<S>, w: S) {
-        self.w = self.w + w;
-        add_to(&mut self.dpds, tr.dpds, w);
-        add_to(&mut self.dpdt, tr.dpdt, w);
-        add_to(&mut self.n, tr.n, w);
-        self.ba = self.ba + w * tr.ba;
+        for (s, &x) in self.s.iter_mut().zip(&tr.v) {
+            *s = *s + w * x;
+        }
     }
 
     /// The fan's means: `∂p/∂s`, `∂p/∂t` and `b/a` divided by the angle sum,
     /// the normal normalised (failing that, that of `∂p/∂s × ∂p/∂t`, then `+z`).
     #[inline]
     pub fn finish(&self, group: u8) -> FanOut<S> {
-        let inv = S::from_f64(1.0) / self.w;
-        let n = unit(self.n).or_else(|| unit(cross(self.dpds, self.dpdt))).unwrap_or([zero(), zero(), S::from_f64(1.0)]);
-        FanOut { dpds: scale(self.dpds, inv), dpdt: scale(self.dpdt, inv), n, ba: self.ba * inv, w: self.w, group }
+        let (w, dpds, dpdt) = (self.s[W], vec3(&self.s, DPDS), vec3(&self.s, DPDT));
+        let inv = S::from_f64(1.0) / w;
+        let n = unit(vec3(&self.s, N)).or_else(|| unit(cross(dpds, dpdt))).unwrap_or([zero(), zero(), S::from_f64(1.0)]);
+        FanOut { dpds: scale(dpds, inv), dpdt: scale(dpdt, inv), n, ba: self.s[BA] * inv, w, group }
     }
 }
 
@@ -125,7 +129,7 @@ impl<S: Real> Gather<S> {
         let m = self.corners.len();
         let (recs, grp) = (&self.recs, &self.grp);
         let joinable = |i: usize, j: usize| {
-            let (na, nb) = (recs[i].n, recs[j].n);
+            let (na, nb) = (recs[i].n(), recs[j].n());
             let cos = na[0].to_f64() * nb[0].to_f64() + na[1].to_f64() * nb[1].to_f64() + na[2].to_f64() * nb[2].to_f64();
             grp[i] == grp[j] && !cos.is_nan() && cos >= HARD_EDGE_COSINE
         };
@@ -142,9 +146,9 @@ impl<S: Real> Gather<S> {
             if !c.usable {
                 fb_count += 1;
                 let one = S::from_f64(1.0);
-                add_to(&mut fb[0], tr.dpds, one);
-                add_to(&mut fb[1], tr.dpdt, one);
-                add_to(&mut fb[2], tr.n, one);
+                add_to(&mut fb[0], tr.dpds(), one);
+                add_to(&mut fb[1], tr.dpdt(), one);
+                add_to(&mut fb[2], tr.n(), one);
                 continue;
             }
             self.acc[self.parent[i] as usize].add(tr, tr.angle[c.pos as usize]);

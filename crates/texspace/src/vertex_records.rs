@@ -16,19 +16,51 @@ use crate::frame::Status;
 use crate::scalar::Real;
 use crate::vertex_reduce::{cross, dot, scale, sub, zero, Source, DEGENERATE};
 
+/// Where each quantity sits in a record's (and a fan's sums') packed
+/// values: `[1, ∂p/∂s, ∂p/∂t, n̂, b/a, 0]`. Adding `w·values` to the sums
+/// adds the weight itself at [`W`] (`w·1 = w` exactly), and the twelve
+/// lanes go to the vector unit as three 4-wide operations.
+pub(crate) const W: usize = 0;
+pub(crate) const DPDS: usize = 1;
+pub(crate) const DPDT: usize = 4;
+pub(crate) const N: usize = 7;
+pub(crate) const BA: usize = 10;
+/// Packed values per record.
+pub(crate) const PACKED: usize = 12;
+
+/// The three values from `at` on.
+#[inline(always)]
+pub(crate) fn vec3<S: Copy>(v: &[S; PACKED], at: usize) -> [S; 3] {
+    [v[at], v[at + 1], v[at + 2]]
+}
+
 /// What a vertex needs of one triangle (the exact path keeps these).
-#[derive(Clone, Copy, Default)]
+#[derive(Clone, Copy)]
 pub(crate) struct Tri<S> {
-    pub dpds: [S; 3],
-    pub dpdt: [S; 3],
-    /// Unit normal (OK triangles); the fallback matrix's third row otherwise.
-    pub n: [S; 3],
-    pub ba: S,
+    /// `[1, ∂p/∂s, ∂p/∂t, n̂, b/a, 0]` ([`W`], [`DPDS`], [`DPDT`], [`N`],
+    /// [`BA`]); `n̂` is the unit normal of an OK triangle, the fallback
+    /// matrix's third row otherwise.
+    pub v: [S; PACKED],
     pub angle: [S; 3],
     pub keys: [u32; 3],
     /// `n̂` rounded towards zero to multiples of 1/127 (the fast path's
     /// hard-edge test).
     pub q: [i8; 3],
+}
+
+impl<S: Real> Tri<S> {
+    #[inline(always)]
+    pub fn dpds(&self) -> [S; 3] {
+        vec3(&self.v, DPDS)
+    }
+    #[inline(always)]
+    pub fn dpdt(&self) -> [S; 3] {
+        vec3(&self.v, DPDT)
+    }
+    #[inline(always)]
+    pub fn n(&self) -> [S; 3] {
+        vec3(&self.v, N)
+    }
 }
 
 /// `atan2(y, x)` for `y ≥ 0` in `f32`: `a·P(a²)` on `a = min/max ∈ [0, 1]`
@@ -96,6 +128,8 @@ pub(crate) struct Chunk<S> {
     from: usize,
     n: [Vec<S>; 3],
     ba: Vec<S>,
+    /// The packed values of each record ([`Tri::v`]).
+    vals: Vec<[S; PACKED]>,
     angle: [Vec<S>; 3],
     q: [Vec<i8>; 3],
     keys: Vec<[u32; 3]>,
@@ -104,9 +138,7 @@ pub(crate) struct Chunk<S> {
 
 /// A loaded chunk's planes, each sliced to its `n` triangles.
 pub(crate) struct Rows<'a, S> {
-    m: &'a [[[S; 3]; 3]],
-    n: [&'a [S]; 3],
-    ba: &'a [S],
+    vals: &'a [[S; PACKED]],
     angle: [&'a [S]; 3],
     q: [&'a [i8]; 3],
     pub keys: &'a [[u32; 3]],
@@ -117,12 +149,8 @@ impl<S: Real> Rows<'_, S> {
     /// The record of triangle `i` of the chunk.
     #[inline(always)]
     pub fn tri(&self, i: usize) -> Tri<S> {
-        let m = &self.m[i];
         Tri {
-            dpds: m[0],
-            dpdt: m[1],
-            n: self.n.map(|p| p[i]),
-            ba: self.ba[i],
+            v: self.vals[i],
             angle: self.angle.map(|p| p[i]),
             keys: self.keys[i],
             q: self.q.map(|p| p[i]),
@@ -160,6 +188,9 @@ impl<S: Real> Chunk<S> {
             size(plane, n);
         }
         size(&mut self.ba, n);
+        if self.vals.len() != n {
+            self.vals.resize(n, [zero(); PACKED]);
+        }
         for plane in &mut self.q {
             size(plane, n);
         }
@@ -190,13 +221,17 @@ impl<S: Real> Chunk<S> {
             Source::Compute(_) => &self.mb[..n],
         };
         reduce(ms, &self.pos, &mut self.n, &mut self.ba, &mut self.angle, &mut self.q, n);
+        let (one, nb) = (S::from_f64(1.0), [&self.n[0][..n], &self.n[1][..n], &self.n[2][..n]]);
+        for (i, (v, m)) in self.vals[..n].iter_mut().zip(ms).enumerate() {
+            *v = [one, m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], nb[0][i], nb[1][i], nb[2][i], self.ba[i], zero()];
+        }
         // Degenerate triangles (rare): the fallback matrix's rows, no angle.
         for (i, st) in ss.iter().enumerate() {
             if !st.is_ok() {
                 self.groups[i] = DEGENERATE;
-                self.ba[i] = zero();
+                self.vals[i][BA] = zero();
                 for k in 0..3 {
-                    self.n[k][i] = ms[i][2][k];
+                    self.vals[i][N + k] = ms[i][2][k];
                     self.angle[k][i] = zero();
                     self.q[k][i] = 0;
                 }
@@ -205,18 +240,11 @@ impl<S: Real> Chunk<S> {
         Ok(sum)
     }
 
-    /// The planes of the `n` triangles last loaded from `src` (as given
-    /// to [`Chunk::load`]).
+    /// The records of the `n` triangles last loaded.
     #[inline(always)]
-    pub fn rows<'a>(&'a self, src: &'a Source<S>, n: usize) -> Rows<'a, S> {
-        let m = match src {
-            Source::Frames(f, _) => &f[self.from..self.from + n],
-            Source::Compute(_) => &self.mb[..n],
-        };
+    pub fn rows(&self, n: usize) -> Rows<'_, S> {
         Rows {
-            m,
-            n: [0, 1, 2].map(|k| &self.n[k][..n]),
-            ba: &self.ba[..n],
+            vals: &self.vals[..n],
             angle: [0, 1, 2].map(|k| &self.angle[k][..n]),
             q: [0, 1, 2].map(|k| &self.q[k][..n]),
             keys: &self.keys[..n],

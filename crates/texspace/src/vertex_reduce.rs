@@ -209,7 +209,7 @@ fn part<S: Real>(mesh: &MeshView<S>, src: &Source<S>, cls: &Classes, first: usiz
         let n = CHUNK.min(end - t0);
         sum = sum.merge(ch.load(mesh, src, cls, t0, n)?);
         let owned = |key: u32| own.is_none_or(|o| o[key as usize].load(Relaxed) == p);
-        let rows = ch.rows(src, n);
+        let rows = ch.rows(n);
         for i in 0..n {
             let (tr, g) = (rows.tri(i), rows.groups[i]);
             for (k, &key) in tr.keys.iter().enumerate() {
@@ -493,7 +493,7 @@ fn exact<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>, class: &[u
         let mut ch = Chunk::default();
         let m = CHUNK.min(n - c * CHUNK);
         ch.load(&sub, &sub_src, cls, c * CHUNK, m)?;
-        let rows = ch.rows(&sub_src, m);
+        let rows = ch.rows(m);
         Ok(((0..m).map(|i| rows.tri(i)).collect(), rows.groups.to_vec()))
     });
     let (mut tris, mut groups) = (Vec::with_capacity(n), Vec::with_capacity(n));
