@@ -210,9 +210,17 @@ fn check_roundtrip(input: &Path, output: &Path, extra: &[&str], replaces_tangent
         if views_moved.contains(&(i as u64)) {
             continue; // only primitives' accessors on it: checked corner by corner
         }
-        assert_eq!(without(&bv[i], &["buffer"]), without(v, &["buffer"]), "{what}: bufferView {i} changed");
+        // Its bytes may move (the bytes no view names any more are left
+        // out), at the same offset modulo 16.
+        assert_eq!(without(&bv[i], &["buffer", "byteOffset"]), without(v, &["buffer", "byteOffset"]), "{what}: bufferView {i} changed");
+        let off = |v: &Value| v["byteOffset"].as_u64().unwrap_or(0) % 16;
+        assert_eq!(off(&bv[i]), off(v), "{what}: bufferView {i} moved off its alignment");
         assert_eq!(view_bytes(&b, i), view_bytes(&a, i), "{what}: bytes of bufferView {i} changed");
     }
+    // Nothing is kept that no view names (16 bytes of alignment per view at most).
+    let named: usize = bv.iter().map(|v| v["byteLength"].as_u64().unwrap() as usize + 16).sum();
+    let stored: usize = b.buffers.iter().map(|x| x.len()).sum();
+    assert!(stored <= named + 16, "{what}: {stored} bytes stored in buffers, only {named} named by views (with alignment)");
     let (am, bm) = (a.json["meshes"].as_array().cloned().unwrap_or_default(), b.json["meshes"].as_array().cloned().unwrap_or_default());
     assert_eq!(am.len(), bm.len(), "{what}: meshes");
     let mut tangents_added = 0;

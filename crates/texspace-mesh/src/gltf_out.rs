@@ -74,19 +74,19 @@ impl GltfDoc {
             }
         };
         let added = || self.added.iter().map(|a| Cow::Borrowed(a.as_slice()));
-        let extended = |b: usize| {
-            let data: &[u8] = &self.buffers[b];
-            let mut parts = vec![Cow::Borrowed(data)];
+        let total = |parts: &[Cow<[u8]>]| parts.iter().map(|p| p.len()).sum::<usize>();
+        let extended = |json: &mut Value, b: usize| {
+            let mut parts = self.kept_bytes(json, b);
+            let data_len = total(&parts);
             if has_added {
-                let pad = (4 - data.len() % 4) % 4;
+                let pad = (4 - data_len % 4) % 4;
                 parts.push(Cow::Owned(vec![0; pad]));
                 parts.extend(added());
-                (parts, data.len() + pad)
+                (parts, data_len + pad)
             } else {
                 (parts, 0)
             }
         };
-        let total = |parts: &[Cow<[u8]>]| parts.iter().map(|p| p.len()).sum::<usize>();
         let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
         let external_names: Vec<String> = json["buffers"]
             .as_array()
@@ -104,7 +104,7 @@ impl GltfDoc {
         let mut embedded0 = false;
         match (glb, bin_index) {
             (true, Some(b)) => {
-                let (data, base) = extended(b);
+                let (data, base) = extended(&mut json, b);
                 if has_added {
                     json["buffers"][b]["byteLength"] = json!(total(&data));
                     rebase(&mut json, b, base);
@@ -113,7 +113,7 @@ impl GltfDoc {
             }
             (true, None) if !self.buffers.is_empty() => {
                 // Buffer 0 (a data URI or a file) becomes the BIN chunk: a GLB is self-contained.
-                let (data, base) = extended(0);
+                let (data, base) = extended(&mut json, 0);
                 if let Some(o) = json["buffers"][0].as_object_mut() {
                     o.remove("uri");
                 }
@@ -137,7 +137,7 @@ impl GltfDoc {
                 }
             }
             (false, Some(b)) => {
-                let (data, base) = extended(b);
+                let (data, base) = extended(&mut json, b);
                 json["buffers"][b]["uri"] = json!(bin_name);
                 if has_added {
                     json["buffers"][b]["byteLength"] = json!(total(&data));
@@ -202,6 +202,86 @@ impl GltfDoc {
         files.push(OutputFile { path: path.to_path_buf(), parts: main });
         Ok(files)
     }
+
+    /// The bytes of buffer `b` that the output keeps, as pieces: all of
+    /// them, unless the document was edited, some are named by no
+    /// bufferView any more (the old values of attributes it rewrote) and
+    /// nothing but the bufferViews can name a byte range of the buffer. Then only the
+    /// ranges of the input's views on `b` are kept, in order, each at its
+    /// old offset modulo 16 (every alignment glTF asks for still holds),
+    /// and those views' `byteOffset`s in `json` are moved to match.
+    fn kept_bytes<'a>(&'a self, json: &mut Value, b: usize) -> Vec<Cow<'a, [u8]>> {
+        let data: &[u8] = &self.buffers[b];
+        let whole = vec![Cow::Borrowed(data)];
+        if self.added_len == 0 || !buffers_named_by_views_only(json) {
+            return whole;
+        }
+        let Some(views) = json["bufferViews"].as_array() else { return whole };
+        // (start, end, view) of the input's views on this buffer.
+        let mut spans = Vec::new();
+        for (i, v) in views.iter().enumerate() {
+            if self.added_views.contains(&i) || v["buffer"].as_u64() != Some(b as u64) {
+                continue;
+            }
+            let off = v["byteOffset"].as_u64().unwrap_or(0) as usize;
+            let len = v["byteLength"].as_u64().unwrap_or(0) as usize;
+            match off.checked_add(len) {
+                Some(end) if end <= data.len() => spans.push((off, end, i)),
+                _ => return whole,
+            }
+        }
+        spans.sort_unstable();
+        // Merged ranges, and where each lands.
+        let mut ranges: Vec<(usize, usize)> = Vec::new();
+        for &(s, e, _) in &spans {
+            match ranges.last_mut() {
+                Some(r) if s <= r.1 => r.1 = r.1.max(e),
+                _ => ranges.push((s, e)),
+            }
+        }
+        let kept: usize = ranges.iter().map(|r| r.1 - r.0).sum();
+        if kept + 16 * ranges.len() >= data.len() {
+            return whole;
+        }
+        let (mut parts, mut at, mut moved) = (Vec::new(), 0usize, Vec::with_capacity(ranges.len()));
+        for &(s, e) in &ranges {
+            let pad = (s % 16 + 16 - at % 16) % 16;
+            if pad > 0 {
+                parts.push(Cow::Owned(vec![0; pad]));
+            }
+            at += pad;
+            moved.push((s, at));
+            parts.push(Cow::Borrowed(&data[s..e]));
+            at += e - s;
+        }
+        for &(s, _, i) in &spans {
+            let r = ranges.partition_point(|r| r.0 <= s) - 1;
+            let (old, new) = moved[r];
+            json["bufferViews"][i]["byteOffset"] = json!(new + (s - old));
+        }
+        parts
+    }
+}
+
+/// Whether only the `bufferViews` name byte ranges of buffers: no other
+/// object anywhere in the document (an extension's, say, as
+/// EXT_meshopt_compression's views do) has a `buffer` member.
+fn buffers_named_by_views_only(json: &Value) -> bool {
+    fn clean(v: &Value) -> bool {
+        match v {
+            Value::Object(o) => !o.contains_key("buffer") && o.values().all(clean),
+            Value::Array(a) => a.iter().all(clean),
+            _ => true,
+        }
+    }
+    let Some(o) = json.as_object() else { return false };
+    o.iter().all(|(k, v)| {
+        if k == "bufferViews" {
+            v.as_array().is_some_and(|views| views.iter().all(|view| view.as_object().is_some_and(|m| m.iter().all(|(k, x)| k == "buffer" || clean(x)))))
+        } else {
+            clean(v)
+        }
+    })
 }
 
 /// A binary glTF as pieces: the 12-byte header, the JSON chunk (padded with

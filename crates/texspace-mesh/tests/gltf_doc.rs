@@ -181,3 +181,39 @@ fn indexed_attributes_equal_corner_attributes_and_the_split_its_definition() {
     assert_eq!(h.triangles, tris);
     assert!(m > g.positions.len(), "the case must split vertices");
 }
+
+/// The BIN chunk's length of a written GLB.
+fn bin_len(path: &std::path::Path) -> usize {
+    let raw = std::fs::read(path).unwrap();
+    gltf::Glb::from_slice(&raw).unwrap().bin.map_or(0, |b| b.len())
+}
+
+#[test]
+fn a_split_leaves_out_the_bytes_no_view_names_unless_something_else_may_name_them() {
+    // With a split, the old attribute bytes are named by no view any more:
+    // left out of the output, the kept views' bytes unchanged.
+    let write_split = |bytes: &[u8], name: &str| {
+        let mut doc = GltfDoc::from_bytes(bytes, None, "q.gltf").unwrap();
+        let (g, attrs) = tangents(&doc, |c| if c >= 3 { -1.0 } else { 1.0 });
+        doc.set_corner_attributes(0, 0, &g, &attrs).unwrap();
+        let d = tempfile::tempdir().unwrap();
+        let out = d.path().join(name);
+        doc.write(&out).unwrap();
+        let back = GltfDoc::open(&out).unwrap();
+        let h = back.geometry(0, 0, 0).unwrap();
+        (bin_len(&out), h.positions.len(), back.json().clone(), d)
+    };
+    let plain = edited(|_| {});
+    let (compact, n, json, _d) = write_split(&plain, "s.glb");
+    assert_eq!(n, 6);
+    let named: usize = json["bufferViews"].as_array().unwrap().iter().map(|v| v["byteLength"].as_u64().unwrap() as usize + 16).sum();
+    assert!(compact <= named, "{compact} bytes for {named} named");
+    // An object other than a bufferView with a `buffer` member (as an
+    // extension's may have): every input byte is kept.
+    let named_elsewhere = edited(|j| j["asset"]["extras"] = json!({ "buffer": 0, "byteOffset": 0, "byteLength": 4 }));
+    let (whole, n, _, _d2) = write_split(&named_elsewhere, "w.glb");
+    assert_eq!(n, 6);
+    let raw = quad_glb();
+    let input_bin = gltf::Glb::from_slice(&raw).unwrap().bin.unwrap().len();
+    assert!(whole >= input_bin && whole > compact, "kept {whole}, input {input_bin}, compacted {compact}");
+}
