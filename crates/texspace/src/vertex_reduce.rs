@@ -212,17 +212,25 @@ fn part<S: Real>(mesh: &MeshView<S>, src: &Source<S>, cls: &Classes, first: usiz
         let rows = ch.rows(n);
         for i in 0..n {
             let (tr, g) = (rows.tri(i), rows.groups[i]);
-            for (k, &key) in tr.keys.iter().enumerate() {
-                if owned(key) {
-                    // SAFETY: this part owns `key` (or is the only part): no
-                    // other thread touches its state during this stage.
-                    #[allow(unsafe_code)]
-                    let st = unsafe { states.at(key) };
-                    st.add(&tr, g, k, key);
-                } else {
-                    shared.push((tr, g, k as u8));
-                }
+            // The three corners one by one, so that each corner's position
+            // is a constant where `add` is inlined.
+            macro_rules! corner {
+                ($k:literal) => {{
+                    let key = tr.keys[$k];
+                    if owned(key) {
+                        // SAFETY: this part owns `key` (or is the only part):
+                        // no other thread touches its state during this stage.
+                        #[allow(unsafe_code)]
+                        let st = unsafe { states.at(key) };
+                        st.add(&tr, g, $k, key);
+                    } else {
+                        shared.push((tr, g, $k));
+                    }
+                }};
             }
+            corner!(0);
+            corner!(1);
+            corner!(2);
         }
         if let Some(r) = refd {
             for t in t0..t0 + n {
