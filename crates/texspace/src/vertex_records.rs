@@ -230,8 +230,8 @@ impl<S: Real> Chunk<S> {
             if !st.is_ok() {
                 self.groups[i] = DEGENERATE;
                 self.vals[i][BA] = zero();
-                for k in 0..3 {
-                    self.vals[i][N + k] = ms[i][2][k];
+                for (k, &x) in ms[i][2].iter().enumerate() {
+                    self.vals[i][N + k] = x;
                     self.angle[k][i] = zero();
                     self.q[k][i] = 0;
                 }
