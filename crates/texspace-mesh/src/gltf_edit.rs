@@ -167,6 +167,11 @@ pub(crate) fn split_vertices(n: usize, triangles: &[[u32; 3]], attrs: &[CornerVa
     let mut corner_of: Vec<Option<usize>> = vec![None; n];
     // Output vertex -> the next copy of the same input vertex.
     let mut next: Vec<u32> = vec![NONE; n];
+    // Values given through one index for every attribute: corners naming
+    // the same value are equal without comparing it (`named[o]`: the value
+    // the corner that made output vertex `o` names).
+    let shared_index = attrs.first().and_then(|a| a.index).filter(|ix| attrs.iter().all(|a| a.index.is_some_and(|j| core::ptr::eq(j, *ix))));
+    let mut named: Vec<u32> = if shared_index.is_some() { vec![NONE; n] } else { Vec::new() };
     let equal = |c: usize, d: usize| attrs.iter().all(|a| same(a.at(c), a.at(d)));
     let mut tris = Vec::with_capacity(triangles.len());
     for (t, tri) in triangles.iter().enumerate() {
@@ -174,19 +179,27 @@ pub(crate) fn split_vertices(n: usize, triangles: &[[u32; 3]], attrs: &[CornerVa
         for k in 0..3 {
             let c = 3 * t + k;
             let v = tri[k];
+            let x = shared_index.map_or(NONE, |ix| ix[t][k]);
             let mut id = v;
             out[k] = loop {
                 match corner_of[id as usize] {
                     None => {
                         corner_of[id as usize] = Some(c);
+                        if let Some(m) = named.get_mut(id as usize) {
+                            *m = x;
+                        }
                         break id;
                     }
+                    Some(_) if x != NONE && named[id as usize] == x => break id,
                     Some(d) if equal(c, d) => break id,
                     Some(_) if next[id as usize] != NONE => id = next[id as usize],
                     Some(_) => {
                         let new = source.len() as u32;
                         source.push(v);
                         corner_of.push(Some(c));
+                        if shared_index.is_some() {
+                            named.push(x);
+                        }
                         next.push(NONE);
                         next[id as usize] = new;
                         break new;
