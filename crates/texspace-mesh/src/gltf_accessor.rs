@@ -212,8 +212,13 @@ pub(crate) fn read_vecs<const N: usize, B: AsRef<[u8]>>(
     debug_assert_eq!(want.multiplicity(), N);
     let (ty, norm, count) = (acc.data_type(), acc.normalized(), acc.count());
     let mut out: Vec<[f32; N]> = match layout(acc, buffers, file, &loc)? {
-        Some(l) if l.stride == l.esize && ty == DataType::F32 => {
-            l.data[..count * l.esize].chunks_exact(l.esize).map(|e| element::<N>(e, ty, norm)).collect()
+        Some(l) if l.stride == l.esize && ty == DataType::F32 && l.esize == 4 * N => {
+            // Tightly packed floats: one flat pass of 4-byte words.
+            let mut v = vec![[0.0f32; N]; count];
+            for (o, w) in v.as_flattened_mut().iter_mut().zip(l.data[..count * l.esize].chunks_exact(4)) {
+                *o = f32::from_le_bytes([w[0], w[1], w[2], w[3]]);
+            }
+            v
         }
         Some(l) => elements(&l, count).map(|e| element::<N>(e, ty, norm)).collect(),
         None => vec![[0.0; N]; count],
@@ -221,7 +226,8 @@ pub(crate) fn read_vecs<const N: usize, B: AsRef<[u8]>>(
     for (t, v) in sparse(acc, buffers, file, &loc)? {
         out[t] = element::<N>(v, ty, norm);
     }
-    if !out.iter().all(|e| e.iter().all(|x| x.is_finite())) {
+    // A fold, not a search: no early exit, so the check runs on vector lanes.
+    if !out.as_flattened().iter().fold(true, |ok, x| ok & x.is_finite()) {
         return Err(MeshError::NonFinite { file: file.into(), location: loc, what });
     }
     Ok(out)
@@ -240,6 +246,9 @@ pub(crate) fn read_indices<B: AsRef<[u8]>>(acc: &gltf::Accessor, buffers: &[B], 
     };
     let count = acc.count();
     let mut out: Vec<u32> = match layout(acc, buffers, file, &loc)? {
+        Some(l) if l.stride == l.esize && ty == DataType::U32 => {
+            l.data[..count * 4].chunks_exact(4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]])).collect()
+        }
         Some(l) if l.stride == l.esize => l.data[..count * l.esize].chunks_exact(l.esize).map(one).collect(),
         Some(l) => elements(&l, count).map(one).collect(),
         None => vec![0; count],

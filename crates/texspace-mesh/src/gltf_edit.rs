@@ -56,12 +56,29 @@ impl Elements<'_> {
     fn gather(&self, source: &[u32], stride: usize) -> Vec<u8> {
         let mut data = vec![0u8; source.len() * stride];
         if let Some((bytes, from)) = self.base {
-            for (d, &s) in data.chunks_exact_mut(stride).zip(source) {
-                let o = s as usize * from;
-                d[..self.esize].copy_from_slice(&bytes[o..o + self.esize]);
+            // The common element sizes as constants: a move, not a call.
+            match self.esize {
+                4 => gather_n::<4>(&mut data, bytes, from, stride, source),
+                8 => gather_n::<8>(&mut data, bytes, from, stride, source),
+                12 => gather_n::<12>(&mut data, bytes, from, stride, source),
+                16 => gather_n::<16>(&mut data, bytes, from, stride, source),
+                e => {
+                    for (d, &s) in data.chunks_exact_mut(stride).zip(source) {
+                        let o = s as usize * from;
+                        d[..e].copy_from_slice(&bytes[o..o + e]);
+                    }
+                }
             }
         }
         data
+    }
+}
+
+/// [`Elements::gather`] for elements of `E` bytes.
+fn gather_n<const E: usize>(data: &mut [u8], bytes: &[u8], from: usize, stride: usize, source: &[u32]) {
+    for (d, &s) in data.chunks_exact_mut(stride).zip(source) {
+        let o = s as usize * from;
+        d[..E].copy_from_slice(&bytes[o..o + E]);
     }
 }
 
@@ -539,9 +556,12 @@ impl GltfDoc {
                 5123 => gltf::accessor::DataType::U16,
                 _ => gltf::accessor::DataType::U32,
             });
-            let mut data: Vec<u8> = Vec::with_capacity(tris.len() * 3 * size + 3);
-            for &i in tris.iter().flatten() {
-                data.extend_from_slice(&i.to_le_bytes()[..size]);
+            let mut data: Vec<u8> = vec![0; tris.len() * 3 * size];
+            let flat = tris.as_flattened();
+            match size {
+                4 => data.chunks_exact_mut(4).zip(flat).for_each(|(d, i)| d.copy_from_slice(&i.to_le_bytes())),
+                2 => data.chunks_exact_mut(2).zip(flat).for_each(|(d, &i)| d.copy_from_slice(&(i as u16).to_le_bytes())),
+                _ => data.iter_mut().zip(flat).for_each(|(d, &i)| *d = i as u8),
             }
             align4(&mut data);
             let view = self.push_view(data, None, ELEMENT_ARRAY_BUFFER);
