@@ -84,7 +84,10 @@ pub fn load(path: &Path, flip_v: bool, world: bool) -> Result<LoadedMesh> {
 }
 
 fn unit3(v: [f32; 3]) -> Option<[f32; 3]> {
-    let l = (v[0] as f64).hypot(v[1] as f64).hypot(v[2] as f64);
+    // In f64 the squares of f32 values neither overflow nor underflow: no
+    // need for `hypot`'s care (or its cost).
+    let d = v.map(|c| c as f64);
+    let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
     if l > 1e-30 && l.is_finite() {
         Some(v.map(|c| (c as f64 / l) as f32))
     } else {
