@@ -2,10 +2,11 @@
 //! same bit for bit for any thread count.
 //!
 //! 1. **Triangles** (parallel over contiguous parts, one per thread,
-//!    [`batch::CHUNK`] triangles at a time): the batch kernel's frames go
-//!    into a buffer the size of one chunk and are reduced at once to what a
-//!    vertex needs (`∂p/∂s`, `∂p/∂t`, `n̂`, `b/a`, the three corner angles,
-//!    the corners' pooling keys, the sign group); the per-triangle frames of
+//!    [`batch::CHUNK`] triangles at a time, [`crate::vertex_records`]): the
+//!    batch kernel's frames go into a buffer the size of one chunk and are
+//!    reduced at once (on vector lanes) to what a vertex needs (`∂p/∂s`,
+//!    `∂p/∂t`, `n̂`, `b/a`, the three corner angles, the corners' pooling
+//!    keys, the sign group); the per-triangle frames of
 //!    the whole mesh are never stored. Each corner is added straight away to
 //!    its key's running state ([`vertex_fast`]) when the part owns the key
 //!    (all of the key's corners lie in the part: a pass over the indices
@@ -23,6 +24,9 @@
 //! 4. **Output** (parallel over ranges of vertices, then of triangles):
 //!    output vertices are numbered by a prefix sum in input-vertex order
 //!    and written; the index list is re-numbered.
+//!
+//! Each stage is a function of its own, kept out of line, so that a
+//! profile shows what each costs.
 //!
 //! With a [`VertexScratch`] kept between calls and an output reused
 //! ([`crate::vertex::vertex_frames_into`]), no buffer is allocated afresh.
