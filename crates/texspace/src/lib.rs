@@ -30,9 +30,11 @@
 //! assert_eq!(f.matrix, [[2.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 2.0]]);
 //! ```
 
-// `unsafe` is confined to `simd` (the AVX2 intrinsics, chosen at run time)
-// and to one pointer of the per-vertex driver (`vertex_reduce::States`: each
-// thread writes only the key states its part owns).
+// `unsafe` is confined to `simd` (the AVX2 intrinsics, chosen at run time),
+// to one pointer of the per-vertex driver (`vertex_reduce::States`: each
+// thread writes only the key states its part owns) and to the call of the
+// per-vertex records' AVX2 instance (`vertex_records::reduce`, after the
+// CPU is checked).
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
