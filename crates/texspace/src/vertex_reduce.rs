@@ -13,6 +13,9 @@
 //!    finds out, when there are several parts); the others are kept and
 //!    added afterwards, part after part, so every key's corners are added in
 //!    slot order (`3·triangle + corner`) whatever the number of parts.
+//!    Where a quarter of the keys or more span parts (a vertex order
+//!    unrelated to the triangle order, as in many OBJ files), the stage
+//!    runs as one part: the same result, sooner.
 //! 2. **Keys the fast path settles** (almost all): their corners form one
 //!    fan and the running sums are its result.
 //! 3. **The others** (a mirror line or a hard edge through them, degenerate
@@ -197,6 +200,23 @@ fn owners<S: Real>(mesh: &MeshView<S>, cls: &Classes, bounds: &[usize], own: &mu
     res.into_iter().collect()
 }
 
+/// Fewer than `1/MOSTLY_SHARED` of the keys may be shared by parts for
+/// the triangle stage to run in parts.
+const MOSTLY_SHARED: usize = 4;
+
+/// How many keys the owner pass found shared by parts, and how many used.
+#[inline(never)]
+fn shared_keys(own: &[AtomicU8]) -> (usize, usize) {
+    let counts = par::map(own.len().div_ceil(VERTICES_PER_ITEM), |i| {
+        let c = &own[i * VERTICES_PER_ITEM..own.len().min((i + 1) * VERTICES_PER_ITEM)];
+        c.iter().fold((0, 0), |(s, u), o| {
+            let o = o.load(Relaxed);
+            (s + (o == SHARED) as usize, u + (o != UNSET) as usize)
+        })
+    });
+    counts.into_iter().fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
+}
+
 /// What one part of the triangle stage hands on: its summary and the
 /// corners of keys it does not own, in slot order.
 type PartOut<S> = Result<(Summary, Vec<(Tri<S>, u8, u8)>), BatchError>;
@@ -283,11 +303,22 @@ fn run_here<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>, out: &m
     let nv = mesh.positions.len();
     let welded = cls.members.is_some();
     // Stage 1: contiguous parts, one per thread.
-    let parts = par::threads().min(MAX_PARTS).min(t.div_ceil(CHUNK)).max(1);
-    let per = t.div_ceil(parts).div_ceil(CHUNK).max(1) * CHUNK;
-    let bounds: Vec<usize> = (0..=parts).map(|p| (p * per).min(t)).collect();
+    let mut parts = par::threads().min(MAX_PARTS).min(t.div_ceil(CHUNK)).max(1);
+    let split = |parts: usize| {
+        let per = t.div_ceil(parts).div_ceil(CHUNK).max(1) * CHUNK;
+        (0..=parts).map(|p| (p * per).min(t)).collect::<Vec<usize>>()
+    };
+    let mut bounds = split(parts);
     if parts > 1 {
         owners(mesh, cls, &bounds, &mut scratch.own)?;
+        // Keys shared by parts are added afterwards, one part after the
+        // other; where they are many (a vertex order unrelated to the
+        // triangle order, as in many OBJ files) one part is faster.
+        let (shared, used) = shared_keys(&scratch.own);
+        if shared * MOSTLY_SHARED > used {
+            parts = 1;
+            bounds = split(1);
+        }
     }
     let own = (parts > 1).then_some(&scratch.own[..]);
     let state = &mut scratch.state;

@@ -122,6 +122,19 @@ fn shuffled(ix: &[[u32; 3]]) -> Vec<[u32; 3]> {
     out
 }
 
+/// The triangles of `ix` with one in `every` swapped with a far one: most
+/// keys stay within one part of the driver's triangle stage, a few span
+/// parts (added after the parts, in slot order), fewer than the share at
+/// which the driver runs the stage in one part.
+fn partly_shuffled(ix: &[[u32; 3]], every: usize) -> Vec<[u32; 3]> {
+    let mut out = ix.to_vec();
+    let n = out.len();
+    for i in (0..n).step_by(every) {
+        out.swap(i, (i * 7919 + n / 2) % n);
+    }
+    out
+}
+
 /// The fast path (one running state per key, for keys proven to be one
 /// fan) against the exact fan path for every key: the same bits, on
 /// spheres with and without a mirror line and degenerate triangles, in
@@ -133,6 +146,7 @@ fn fast_path_equals_the_exact_fan_path_bit_for_bit() {
     for (s, mirror, bad) in [(24usize, false, 0usize), (33, true, 0), (46, true, 7), (70, false, 13)] {
         let (p, c, ix) = sphere(s, mirror, bad);
         meshes.push((format!("sphere {s} mirror {mirror} bad {bad}"), p.clone(), c.clone(), ix.clone()));
+        meshes.push((format!("sphere {s} partly scrambled"), p.clone(), c.clone(), partly_shuffled(&ix, 60)));
         meshes.push((format!("sphere {s} scrambled"), p, c, shuffled(&ix)));
     }
     // A crease: the upper cap pushed through the middle, so that its
