@@ -54,6 +54,8 @@ mod gltf_read;
 mod gltf_write;
 mod mesh;
 mod mikk;
+mod mikk_edges;
+mod mikk_pieces;
 mod mtl;
 mod obj;
 mod ply;
@@ -70,7 +72,9 @@ pub use gltf_edit::{CornerAttribute, EditReport};
 pub use gltf_image::{MaterialMap, MaterialTexture};
 pub use gltf_out::OutputFile;
 pub use gltf_read::read_gltf;
-pub use mikk::{mikktspace_corners, MikkTangents};
+pub use mikk::{mikktspace_corners, mikktspace_corners_with, mikktspace_whole, MikkTangents, Split};
+#[doc(hidden)]
+pub use mikk_pieces::{Halo, MikkOptions};
 pub use mtl::{read_obj_material, ObjMaterial};
 pub use gltf_write::{
     glb_bytes, gltf_bytes_with_material, gltf_embedded_bytes, write_glb, write_gltf_embedded, write_gltf_with_material, AttributeValues,
