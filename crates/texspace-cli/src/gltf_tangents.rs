@@ -75,11 +75,19 @@ fn plan(doc: &GltfDoc, info: &texspace_mesh::PrimitiveInfo, tangent: Tangent, op
         }
         _ => {
             let n = g.normals.as_deref().unwrap_or_default();
-            let t = texspace_mesh::mikktspace_corners(&g.positions, n, &g.uvs, &g.triangles);
+            let t = mikktspace(&g.positions, n, &g.uvs, &g.triangles);
             (None, vec![CornerAttribute { name: "TANGENT".into(), values: AttributeValues::Vec4(t.corners) }], t.fallback)
         }
     };
     Ok(Plan::Set(g, index, attrs, fallback))
+}
+
+/// MikkTSpace per corner, in pieces where that is exact. For benchmarks,
+/// `TEXSPACE_MIKK_PIECE_TRIANGLES` sets the piece size (one larger than half
+/// the mesh: one call).
+fn mikktspace(positions: &[[f32; 3]], normals: &[[f32; 3]], uvs: &[[f32; 2]], triangles: &[[u32; 3]]) -> texspace_mesh::MikkTangents {
+    let piece_triangles = std::env::var("TEXSPACE_MIKK_PIECE_TRIANGLES").ok().and_then(|s| s.parse().ok()).unwrap_or(0);
+    texspace_mesh::mikktspace_corners_with(positions, normals, uvs, triangles, &texspace_mesh::MikkOptions { piece_triangles, ..Default::default() })
 }
 
 /// Writes `input` (a glTF) to `out` with tangents added; notes on stderr.
@@ -157,6 +165,6 @@ pub fn mikktspace_mesh(mesh: &Mesh) -> (Mesh, usize) {
         None => smooth,
     };
     m.normals = Some(normals);
-    let t = texspace_mesh::mikktspace_corners(&m.positions, m.normals.as_deref().unwrap_or_default(), &m.uvs, &m.indices);
+    let t = mikktspace(&m.positions, m.normals.as_deref().unwrap_or_default(), &m.uvs, &m.indices);
     (m.with_corner_tangents(&t.corners), t.fallback)
 }

@@ -46,13 +46,11 @@ pub(crate) fn whole_call_drops_links(c: &Corners) -> Option<bool> {
     // then degenerate ones, each in the mesh's order, three corners each.
     let order: Vec<u32> = (0..n as u32).filter(|&t| !c.degenerate[t as usize]).chain((0..n as u32).filter(|&t| c.degenerate[t as usize])).collect();
     let good = n - c.degenerate.iter().filter(|&&d| d).count();
-    let pos = |i: usize| c.positions[c.triangles[order[i / 3] as usize][i % 3] as usize];
-    let fv = |i: usize| (order[i / 3] << 2) | (i % 3) as u32;
     let corners = 3 * n;
     if corners == 0 {
         return Some(false);
     }
-    let rep = welded_ids(c, corners, &pos, &fv);
+    let rep = welded_ids(c, &order, corners);
     let id = |t: usize, k: usize| rep[c.class[c.triangles[t][k] as usize] as usize];
     // Edges of the good triangles: (min id, index 3 g + side).
     let mut edges: Vec<(u32, u32)> = (0..good)
@@ -133,7 +131,10 @@ fn links(edges: &[BadEdge]) -> Vec<(u32, u32, u32)> {
 /// The id each weld class gets in a whole call: the corner id
 /// (`face << 2 | corner`) of its first member in the order the weld's
 /// bucket sort and k-d split leave the corners.
-fn welded_ids(c: &Corners, corners: usize, pos: &(dyn Fn(usize) -> [f32; 3] + Sync), fv: &(dyn Fn(usize) -> u32 + Sync)) -> Vec<u32> {
+fn welded_ids(c: &Corners, order: &[u32], corners: usize) -> Vec<u32> {
+    let vertex = |i: usize| c.triangles[order[i / 3] as usize][i % 3] as usize;
+    let pos = |i: usize| c.positions[vertex(i)];
+    let fv = |i: usize| (order[i / 3] << 2) | (i % 3) as u32;
     let (min, max) = (0..corners)
         .into_par_iter()
         .fold(
@@ -183,16 +184,23 @@ fn welded_ids(c: &Corners, corners: usize, pos: &(dyn Fn(usize) -> [f32; 3] + Sy
     let firsts: Vec<Vec<(u32, u32)>> = (0..BUCKETS)
         .into_par_iter()
         .map(|b| {
-            let mut buf: Vec<([f32; 3], u32)> = sorted[start[b]..start[b + 1]].iter().map(|&i| (pos(i as usize), i)).collect();
-            let mut out = Vec::new();
-            split(&mut buf, &mut |leaf: &[([f32; 3], u32)]| {
-                let mut seen: Vec<u32> = Vec::new();
-                for &(_, i) in leaf {
+            let mut buf: Vec<Welded> = sorted[start[b]..start[b + 1]]
+                .iter()
+                .map(|&i| {
                     let i = i as usize;
-                    let cl = c.class[vertex_of(c, i, fv)];
-                    if !seen.contains(&cl) {
-                        seen.push(cl);
-                        out.push((cl, fv(i)));
+                    Welded { p: pos(i), class: c.class[vertex(i)], id: fv(i) }
+                })
+                .collect();
+            let mut out = Vec::new();
+            let mut seen: Vec<u32> = Vec::new();
+            split(&mut buf, &mut |leaf: &[Welded]| {
+                // The first member of each class in the leaf gives its id.
+                seen.clear();
+                for w in leaf {
+                    let first = if seen.len() < 64 { !seen.contains(&w.class) } else { !leaf.iter().take_while(|x| x.id != w.id).any(|x| x.class == w.class) };
+                    if first {
+                        seen.push(w.class);
+                        out.push((w.class, w.id));
                     }
                 }
             });
@@ -206,23 +214,24 @@ fn welded_ids(c: &Corners, corners: usize, pos: &(dyn Fn(usize) -> [f32; 3] + Sy
     rep
 }
 
-/// The vertex of corner `i` of the corner list (recovered from its id).
-fn vertex_of(c: &Corners, i: usize, fv: &(dyn Fn(usize) -> u32 + Sync)) -> usize {
-    let id = fv(i) as usize;
-    c.triangles[id >> 2][id & 3] as usize
+/// A corner in the weld: position, weld class, corner id.
+struct Welded {
+    p: [f32; 3],
+    class: u32,
+    id: u32,
 }
 
 /// The weld's k-d split of one bucket: halves at the middle of the longest
 /// side of the bounding box (pairs swapped from both ends), down to groups
 /// whose middle no longer lies strictly inside; `leaf` sees each group in
 /// the order the split leaves it.
-fn split(buf: &mut [([f32; 3], u32)], leaf: &mut dyn FnMut(&[([f32; 3], u32)])) {
+fn split<F: FnMut(&[Welded])>(buf: &mut [Welded], leaf: &mut F) {
     if buf.len() < 2 {
         leaf(buf);
         return;
     }
-    let (mut lo, mut hi) = (buf[0].0, buf[0].0);
-    for (p, _) in buf.iter() {
+    let (mut lo, mut hi) = (buf[0].p, buf[0].p);
+    for Welded { p, .. } in buf.iter() {
         for k in 0..3 {
             lo[k] = lo[k].min(p[k]);
             hi[k] = hi[k].max(p[k]);
@@ -245,9 +254,9 @@ fn split(buf: &mut [([f32; 3], u32)], leaf: &mut dyn FnMut(&[([f32; 3], u32)])) 
     // above `sep` and the last from the right below it; swap.
     let (mut first, mut end) = (0usize, buf.len());
     while end - first >= 2 {
-        let a = (first..end).find(|&i| buf[i].0[c] >= sep);
+        let a = (first..end).find(|&i| buf[i].p[c] >= sep);
         let from = a.map_or(end, |a| a + 1);
-        let b = (from..end).rev().find(|&i| buf[i].0[c] < sep);
+        let b = (from..end).rev().find(|&i| buf[i].p[c] < sep);
         (first, end) = match (a, b) {
             (Some(a), Some(b)) => {
                 buf.swap(a, b);
@@ -258,7 +267,7 @@ fn split(buf: &mut [([f32; 3], u32)], leaf: &mut dyn FnMut(&[([f32; 3], u32)])) 
             (None, None) => (end, end),
         };
     }
-    let part = if first < end && buf[first].0[c] < sep { first + 1 } else { first };
+    let part = if first < end && buf[first].p[c] < sep { first + 1 } else { first };
     let (l, g) = buf.split_at_mut(part);
     split(l, leaf);
     split(g, leaf);

@@ -108,6 +108,8 @@ pub(crate) struct Input<'a> {
 /// What the pieces share: weld classes, triangle kinds, rings.
 struct Prepared {
     class: Vec<u32>,
+    /// Position-degenerate triangles.
+    degenerate: Vec<bool>,
     /// Good triangles whose texture area or derivative is (nearly) zero.
     any: Vec<bool>,
     /// Triangles around each class: `ring[start[c]..start[c + 1]]`, in order.
@@ -138,12 +140,26 @@ pub(crate) fn in_pieces(m: Input, piece: usize, opts: &MikkOptions, out: &mut [[
         return Err("attributes of different lengths");
     }
     let p = prepare(m, opts.checks)?;
-    out.par_chunks_mut(3 * piece).enumerate().try_for_each(|(k, out)| {
-        let own = k * piece..(k * piece + piece).min(n);
-        let tris = halo(m, &p, own.clone(), opts.halo, 8 * piece + 65_536).ok_or("zero-texture-area regions too large for pieces")?;
-        run_piece(m, &tris, own, out);
-        Ok(())
-    })?;
+    // The edge-sort check runs beside the pieces (its sequential parts
+    // leave a core free); where it fails, the pieces are thrown away.
+    let corners = Corners { positions: m.positions, triangles: m.triangles, class: &p.class, degenerate: &p.degenerate };
+    let (lost, pieces) = rayon::join(
+        || opts.checks.then(|| whole_call_drops_links(&corners)),
+        || {
+            out.par_chunks_mut(3 * piece).enumerate().try_for_each(|(k, out)| {
+                let own = k * piece..(k * piece + piece).min(n);
+                let tris = halo(m, &p, own.clone(), opts.halo, 8 * piece + 65_536).ok_or("zero-texture-area regions too large for pieces")?;
+                run_piece(m, &tris, own, out);
+                Ok(())
+            })
+        },
+    );
+    match lost {
+        Some(Some(true)) => return Err("one whole call leaves a shared side unlinked (the reference edge sort)"),
+        Some(None) => return Err("too many triangles"),
+        _ => {}
+    }
+    pieces?;
     Ok(Split::Pieces(n.div_ceil(piece)))
 }
 
@@ -195,16 +211,7 @@ fn prepare(m: Input, checks: bool) -> Result<Prepared, &'static str> {
         }
     }
     drop(fill);
-    let p = Prepared { class, any, start, ring };
-    if checks {
-        let corners = Corners { positions: m.positions, triangles: m.triangles, class: &p.class, degenerate: &degenerate };
-        match whole_call_drops_links(&corners) {
-            Some(false) => {}
-            Some(true) => return Err("one whole call leaves a shared side unlinked (the reference edge sort)"),
-            None => return Err("too many triangles"),
-        }
-    }
-    Ok(p)
+    Ok(Prepared { class, degenerate, any, start, ring })
 }
 
 /// Weld classes as MikkTSpace welds: position, normal and texture coordinate
