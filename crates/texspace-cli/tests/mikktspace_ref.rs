@@ -96,15 +96,16 @@ fn mikktspace_tangents_match_the_reference_code() {
         "cube/cube.obj",
     ] {
         let Some(p) = mesh(rel) else { continue };
-        for mode in ["mikktspace", "keep"] {
+        // Pieces of 97 triangles: MikkTSpace in pieces against the reference too.
+        for (mode, piece) in [("mikktspace", "0"), ("mikktspace", "97"), ("keep", "0")] {
             if mode == "keep" && rel.contains("Mirror") {
                 continue; // keeps the file's own TANGENT: compared below
             }
             let out = d.path().join(format!("{mode}.glb"));
-            ok(bin().arg("frames").arg(&p).args(["--tangent", mode, "--out"]).arg(&out));
+            ok(bin().env("TEXSPACE_MIKK_PIECE_TRIANGLES", piece).arg("frames").arg(&p).args(["--tangent", mode, "--out"]).arg(&out));
             let m = read_mesh(&out, &ReadOptions::default()).unwrap();
             let theirs = reference_corners(&pkg, d.path(), &m);
-            agree(&format!("{rel} --tangent {mode} vs npm mikktspace"), &corner_tangents(&m), &theirs);
+            agree(&format!("{rel} --tangent {mode} (pieces of {piece}) vs npm mikktspace"), &corner_tangents(&m), &theirs);
             n += 1;
         }
     }
