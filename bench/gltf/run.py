@@ -52,6 +52,8 @@ def main():
         "gltf-transform tangents": [a.gltf_transform, "tangents", glb, o("gt.glb")],
         "texspace --tangent texspace": [a.bin, "frames", glb, "--out", o("ts.glb"), "--tangent", "texspace"],
         "texspace --tangent mikktspace": [a.bin, "frames", glb, "--out", o("mk.glb"), "--tangent", "mikktspace"],
+        # The same in one MikkTSpace call (pieces larger than the mesh).
+        "texspace --tangent mikktspace, one call": ["env", "TEXSPACE_MIKK_PIECE_TRIANGLES=4000000000", a.bin, "frames", glb, "--out", o("mk1.glb"), "--tangent", "mikktspace"],
     }
     for ext in ["glb", "ply", "obj"]:
         m = o(f"sphere.{ext}")
@@ -79,7 +81,7 @@ def main():
         "| command | wall s | peak RSS MiB | output MiB |",
         "|---|---:|---:|---:|",
     ]
-    outs = {"gltf-transform tangents": o("gt.glb"), "texspace --tangent texspace": o("ts.glb"), "texspace --tangent mikktspace": o("mk.glb")}
+    outs = {"gltf-transform tangents": o("gt.glb"), "texspace --tangent texspace": o("ts.glb"), "texspace --tangent mikktspace": o("mk.glb"), "texspace --tangent mikktspace, one call": o("mk1.glb")}
     for ext in ["glb", "ply", "obj"]:
         outs[f"frames {ext} --out F.npy"] = o(f"F-{ext}.npy")
     for k, (s, rss) in med.items():
@@ -92,12 +94,18 @@ def main():
         for k in ["texspace --tangent texspace", "texspace --tangent mikktspace"]:
             budget = size(glb) + size(outs[k])
             lines.append(f"| `{k}` peak RSS ÷ (input + output) | {med[k][1] / budget:.2f} | ≤ 3 |")
+        one = "texspace --tangent mikktspace, one call"
+        lines.append(f"| `{one}` ÷ `texspace --tangent mikktspace` (wall) | {med[one][0] / med['texspace --tangent mikktspace'][0]:.2f} | |")
     for ext in ["glb", "ply", "obj"]:
         lines.append(f"| `frames {ext} --out F.npy` ÷ `read {ext}` | {med[f'frames {ext} --out F.npy'][0] / med[f'read {ext}'][0]:.2f} | ≤ 2 |")
         lines.append(f"| `stats {ext}` ÷ `frames {ext} --out F.npy` | {med[f'stats {ext}'][0] / med[f'frames {ext} --out F.npy'][0]:.2f} | ≤ 2 |")
     # Each round's ratios, to show the spread behind the medians.
     per_round = lambda k1, k2: ", ".join(f"{x[0] / y[0]:.2f}" for x, y in zip(runs[k1], runs[k2]))
     lines += ["", "Per round:", ""]
+    if not a.skip_tangents:
+        lines.append(f"* gltf-transform ÷ `texspace --tangent mikktspace`: {per_round('gltf-transform tangents', 'texspace --tangent mikktspace')}")
+        lines.append(f"* gltf-transform ÷ `texspace --tangent texspace`: {per_round('gltf-transform tangents', 'texspace --tangent texspace')}")
+        lines.append(f"* one call ÷ pieces (`--tangent mikktspace`): {per_round('texspace --tangent mikktspace, one call', 'texspace --tangent mikktspace')}")
     for ext in ["glb", "ply", "obj"]:
         lines.append(f"* `stats {ext}` ÷ `frames {ext}`: {per_round(f'stats {ext}', f'frames {ext} --out F.npy')}")
         lines.append(f"* `frames {ext}` ÷ `read {ext}`: {per_round(f'frames {ext} --out F.npy', f'read {ext}')}")

@@ -38,6 +38,11 @@ pub(crate) struct Corners<'a> {
 /// Whether one whole call would leave a shared side unlinked; `None` when it
 /// cannot be told (more than 2^30 triangles).
 pub(crate) fn whole_call_drops_links(c: &Corners) -> Option<bool> {
+    whole_call_drops_links_with(c, true)
+}
+
+/// [`whole_call_drops_links`], with or without the shortcut for the common case.
+fn whole_call_drops_links_with(c: &Corners, shortcut: bool) -> Option<bool> {
     let n = c.triangles.len();
     if n >= 1 << 30 {
         return None;
@@ -50,7 +55,11 @@ pub(crate) fn whole_call_drops_links(c: &Corners) -> Option<bool> {
     if corners == 0 {
         return Some(false);
     }
-    let rep = welded_ids(c, &order, corners);
+    let classes = c.class.iter().max().map_or(0, |&m| m as usize + 1);
+    if shortcut && no_link_lost_near_the_end(c, &order, good, classes) {
+        return Some(false);
+    }
+    let rep = welded_ids(c, &order, corners, None)?;
     let id = |t: usize, k: usize| rep[c.class[c.triangles[t][k] as usize] as usize];
     // Edges of the good triangles: (min id, index 3 g + side).
     let mut edges: Vec<(u32, u32)> = (0..good)
@@ -97,6 +106,69 @@ pub(crate) fn whole_call_drops_links(c: &Corners) -> Option<bool> {
     Some(links(&bad) != links(&sorted))
 }
 
+/// The common case, without following the quick sort: where the `M` edges
+/// (worked out from the weld ids of the few classes that can hold `M`) are
+/// such that no order of them loses a link. False: not shown (the full
+/// simulation decides).
+///
+/// A class's id is the id of one of its corners, so each edge's smaller id
+/// lies between bounds from its classes' smallest and largest corner ids;
+/// `M` is at least the largest lower bound, and only edges whose upper
+/// bound reaches it can hold `M`. On meshes whose triangle order follows
+/// the surface these are a few edges at the end of the mesh, in a few
+/// weld buckets.
+fn no_link_lost_near_the_end(c: &Corners, order: &[u32], good: usize, classes: usize) -> bool {
+    let (mut lo, mut hi) = (vec![u32::MAX; classes], vec![0u32; classes]);
+    for &t in order {
+        for k in 0..3 {
+            let cl = c.class[c.triangles[t as usize][k] as usize] as usize;
+            let id = (t << 2) | k as u32;
+            lo[cl] = lo[cl].min(id);
+            hi[cl] = hi[cl].max(id);
+        }
+    }
+    let ends = |g: usize, s: usize| {
+        let t = &c.triangles[order[g] as usize];
+        (c.class[t[s] as usize] as usize, c.class[t[(s + 1) % 3] as usize] as usize)
+    };
+    let Some(floor) = (0..good).into_par_iter().flat_map_iter(|g| (0..3).map(move |s| ends(g, s))).map(|(a, b)| lo[a].min(lo[b])).max() else {
+        return true;
+    };
+    let candidates: Vec<(usize, usize)> = (0..good)
+        .into_par_iter()
+        .flat_map_iter(|g| (0..3).map(move |s| (g, s)))
+        .filter(|&(g, s)| {
+            let (a, b) = ends(g, s);
+            hi[a].min(hi[b]) >= floor
+        })
+        .collect();
+    if candidates.len() > 1 << 18 {
+        return false;
+    }
+    let mut need = vec![false; classes];
+    for &(g, s) in &candidates {
+        let (a, b) = ends(g, s);
+        need[a] = true;
+        need[b] = true;
+    }
+    let wanted = |cl: u32| need[cl as usize];
+    let Some(rep) = welded_ids(c, order, 3 * c.triangles.len(), Some((&wanted, BUCKETS / 8))) else { return false };
+    let dir = |g: usize, s: usize| {
+        let (a, b) = ends(g, s);
+        (rep[a], rep[b])
+    };
+    let Some(m) = candidates.iter().map(|&(g, s)| dir(g, s).0.min(dir(g, s).1)).max() else { return true };
+    let bad: Vec<(u32, u32)> = candidates.iter().map(|&(g, s)| dir(g, s)).filter(|d| d.0.min(d.1) == m).collect();
+    let key = |d: &(u32, u32)| d.0.max(d.1);
+    let one_key = bad.iter().all(|d| key(d) == key(&bad[0]));
+    // Two edges: in either order they are next to each other.
+    if bad.len() <= 1 || (one_key && bad.len() <= 2) {
+        return true;
+    }
+    // No two edges that could be linked at all.
+    !bad.iter().enumerate().any(|(i, a)| bad[i + 1..].iter().any(|b| (b.1, b.0) == *a))
+}
+
 #[derive(Clone, Copy)]
 struct BadEdge {
     i1: u32,
@@ -131,7 +203,10 @@ fn links(edges: &[BadEdge]) -> Vec<(u32, u32, u32)> {
 /// The id each weld class gets in a whole call: the corner id
 /// (`face << 2 | corner`) of its first member in the order the weld's
 /// bucket sort and k-d split leave the corners.
-fn welded_ids(c: &Corners, order: &[u32], corners: usize) -> Vec<u32> {
+///
+/// With `only` = (wanted class, most buckets): only the buckets holding a
+/// wanted class are split (None where they are more than that).
+fn welded_ids(c: &Corners, order: &[u32], corners: usize, only: Option<(&(dyn Fn(u32) -> bool + Sync), usize)>) -> Option<Vec<u32>> {
     let vertex = |i: usize| c.triangles[order[i / 3] as usize][i % 3] as usize;
     let pos = |i: usize| c.positions[vertex(i)];
     let fv = |i: usize| (order[i / 3] << 2) | (i % 3) as u32;
@@ -166,23 +241,38 @@ fn welded_ids(c: &Corners, order: &[u32], corners: usize) -> Vec<u32> {
     };
     // A stable counting sort by bucket (the reference's sort is stable).
     let buckets: Vec<u16> = (0..corners).into_par_iter().map(|i| bucket(i) as u16).collect();
+    // Only the buckets holding a wanted class (all without a filter).
+    let mut wanted = vec![only.is_none(); BUCKETS];
+    if let Some((f, most)) = only {
+        for (i, &b) in buckets.iter().enumerate() {
+            if !wanted[b as usize] && f(c.class[vertex(i)]) {
+                wanted[b as usize] = true;
+            }
+        }
+        if wanted.iter().filter(|&&w| w).count() > most {
+            return None;
+        }
+    }
     let mut start = vec![0usize; BUCKETS + 1];
-    for &b in &buckets {
+    for &b in buckets.iter().filter(|&&b| wanted[b as usize]) {
         start[b as usize + 1] += 1;
     }
     for b in 0..BUCKETS {
         start[b + 1] += start[b];
     }
     let mut fill = start.clone();
-    let mut sorted = vec![0u32; corners];
+    let mut sorted = vec![0u32; start[BUCKETS]];
     for (i, &b) in buckets.iter().enumerate() {
-        sorted[fill[b as usize]] = i as u32;
-        fill[b as usize] += 1;
+        if wanted[b as usize] {
+            sorted[fill[b as usize]] = i as u32;
+            fill[b as usize] += 1;
+        }
     }
     drop(buckets);
     let classes = c.class.iter().max().map_or(0, |&m| m as usize + 1);
     let firsts: Vec<Vec<(u32, u32)>> = (0..BUCKETS)
         .into_par_iter()
+        .filter(|&b| wanted[b])
         .map(|b| {
             let mut buf: Vec<Welded> = sorted[start[b]..start[b + 1]]
                 .iter()
@@ -211,7 +301,7 @@ fn welded_ids(c: &Corners, order: &[u32], corners: usize) -> Vec<u32> {
     for (cl, id) in firsts.into_iter().flatten() {
         rep[cl as usize] = id;
     }
-    rep
+    Some(rep)
 }
 
 /// A corner in the weld: position, weld class, corner id.
@@ -318,4 +408,65 @@ fn sort_keys_holding(edges: &mut [(u32, u32)], m: u32) -> bool {
         stack.push((s + a, e, seed));
     }
     true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A jittered k × k grid of unique vertices, its triangles in row order
+    /// with nearby swaps (seeded).
+    fn grid(k: u32, seed: u64) -> (Vec<[f32; 3]>, Vec<[u32; 3]>) {
+        let mut x = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+        let mut rnd = move |b: u64| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x % b
+        };
+        let mut p = vec![];
+        for i in 0..=k {
+            for j in 0..=k {
+                p.push([j as f32 + rnd(100) as f32 * 1e-3, i as f32 + rnd(100) as f32 * 1e-3, rnd(100) as f32 * 1e-3]);
+            }
+        }
+        let w = k + 1;
+        let mut t = vec![];
+        for i in 0..k {
+            for j in 0..k {
+                let (a, b, c, d) = (i * w + j, i * w + j + 1, (i + 1) * w + j, (i + 1) * w + j + 1);
+                t.push([a, b, c]);
+                t.push([b, d, c]);
+            }
+        }
+        let n = t.len() as u64;
+        for _ in 0..rnd(n) {
+            let a = rnd(n) as usize;
+            let b = (a + rnd(3 * k as u64) as usize).min(n as usize - 1);
+            t.swap(a, b);
+        }
+        (p, t)
+    }
+
+    #[test]
+    fn the_shortcut_never_contradicts_the_full_simulation() {
+        let (mut short, mut lost) = (0, 0);
+        for seed in 0..1500u64 {
+            let (p, t) = grid(3 + (seed % 23) as u32, seed);
+            let class: Vec<u32> = (0..p.len() as u32).collect();
+            let degenerate = vec![false; t.len()];
+            let c = Corners { positions: &p, triangles: &t, class: &class, degenerate: &degenerate };
+            let full = whole_call_drops_links_with(&c, false).unwrap();
+            let with = whole_call_drops_links_with(&c, true).unwrap();
+            assert_eq!(full, with, "seed {seed}");
+            let order: Vec<u32> = (0..t.len() as u32).collect();
+            if no_link_lost_near_the_end(&c, &order, t.len(), class.len()) {
+                short += 1;
+            }
+            lost += full as usize;
+        }
+        eprintln!("shortcut taken {short} times, links lost {lost} times");
+        // Both branches are exercised.
+        assert!(short >= 500 && lost >= 2, "shortcut taken {short} times, links lost {lost} times");
+    }
 }
