@@ -336,7 +336,9 @@ fn split<F: FnMut(&[Welded])>(buf: &mut [Welded], leaf: &mut F) {
         0
     };
     let sep = 0.5f32 * (hi[c] + lo[c]);
-    if !sep.is_finite() || !(lo[c] < sep && sep < hi[c]) {
+    // (A non-finite middle, where the reference stops welding, cannot occur:
+    // positions beyond 1e30 are done in one call.)
+    if !(sep.is_finite() && lo[c] < sep && sep < hi[c]) {
         leaf(buf);
         return;
     }

@@ -172,7 +172,9 @@ fn prepare(m: Input, checks: bool) -> Result<Prepared, &'static str> {
     }
     if checks {
         let bad = (0..v).into_par_iter().any(|i| {
-            m.positions[i].iter().any(|x| !(x.abs() <= 1e30)) || m.normals[i].iter().any(|x| !x.is_finite()) || mikk_uv(m.uvs[i]).iter().any(|x| !x.is_finite())
+            m.positions[i].iter().any(|x| x.is_nan() || x.abs() > 1e30)
+                || m.normals[i].iter().any(|x| !x.is_finite())
+                || mikk_uv(m.uvs[i]).iter().any(|x| !x.is_finite())
         });
         if bad {
             return Err("non-finite or huge values");

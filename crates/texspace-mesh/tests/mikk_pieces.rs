@@ -347,3 +347,28 @@ fn search_for_lost_links() {
     }
     eprintln!("hits {hit} diffs {diff}");
 }
+
+#[test]
+fn weld_classes_mixing_signed_zeros_go_whole_and_agree() {
+    // Corners welded by MikkTSpace (0.0 == -0.0) whose bits differ: which
+    // one's bits a whole call uses depends on the whole mesh.
+    let mut m = sphere(12, 24, 0.0, 1);
+    let n = m.t.len();
+    for k in (0..n).step_by(2) {
+        for c in 0..3 {
+            let v = m.t[k][c] as usize;
+            if m.p[v][2] == 0.0 && m.p[v][2].is_sign_positive() {
+                let i = m.p.len() as u32;
+                m.p.push([m.p[v][0], m.p[v][1], -0.0]);
+                m.n.push(m.n[v]);
+                m.uv.push(m.uv[v]);
+                m.t[k][c] = i;
+            }
+        }
+    }
+    for piece in [7, 31] {
+        let (same, split) = compare(&m, &opts(piece, Halo::Full, true));
+        assert_eq!(split, Split::Whole("a weld class with both 0.0 and -0.0"), "pieces of {piece}");
+        assert!(same);
+    }
+}
