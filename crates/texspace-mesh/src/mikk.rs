@@ -98,9 +98,11 @@ fn perpendicular(n: [f32; 3]) -> [f32; 3] {
 ///
 /// Like the reference code, corners identical in position, normal and
 /// texture coordinate are welded before the tangents are averaged. Large
-/// meshes are done in pieces in parallel ([`crate::mikk_pieces`]), with the
-/// same result bit for bit as one call; meshes where that cannot be
-/// ensured cheaply go in one call ([`MikkTangents::split`] says which).
+/// meshes (from 32,768 triangles) are done in pieces of consecutive
+/// triangles in parallel, each with the triangles around its vertices
+/// (grown through triangles of zero texture area), with the same result bit
+/// for bit as [`mikktspace_whole`]; meshes where that cannot be ensured
+/// cheaply go in one call ([`MikkTangents::split`] says which and why).
 pub fn mikktspace_corners(positions: &[[f32; 3]], normals: &[[f32; 3]], uvs: &[[f32; 2]], triangles: &[[u32; 3]]) -> MikkTangents {
     mikktspace_corners_with(positions, normals, uvs, triangles, &MikkOptions::default())
 }
