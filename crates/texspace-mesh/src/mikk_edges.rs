@@ -16,6 +16,10 @@
 //! the quick sort leaves the `M` edges in, and says whether a link is lost.
 //! It runs the weld's bucket split in parallel and follows the quick sort
 //! only into the parts that hold `M` edges (about two passes over the edges).
+//! Usually neither is needed: bounds on each class's id single out the few
+//! edges that can hold `M`, only their buckets are welded, and where no
+//! order of the `M` edges can lose a link the quick sort is not followed
+//! ([`no_link_lost_near_the_end`]; tested against the full simulation).
 
 use rayon::prelude::*;
 
@@ -76,7 +80,7 @@ fn whole_call_drops_links_with(c: &Corners, shortcut: bool) -> Option<bool> {
         return None;
     }
     let start = edges.iter().rposition(|e| e.0 != m).map_or(0, |p| p + 1);
-    // (smaller id, larger id, directed ids, triangle) of each `M` edge, in
+    // (larger id, directed ids, good-triangle index) of each `M` edge, in
     // the order the quick sort left them.
     let mut bad: Vec<BadEdge> = edges[start..]
         .iter()
