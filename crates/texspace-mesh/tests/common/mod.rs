@@ -13,7 +13,10 @@ pub fn shared_dir() -> Option<PathBuf> {
     if dir.join("data/meshes").is_dir() {
         Some(dir)
     } else {
-        eprintln!("SKIP: shared test data not found at {} (set TEXSPACE_SHARED to the folder holding data/meshes)", dir.display());
+        eprintln!(
+            "SKIP: shared test data not found at {} (set TEXSPACE_SHARED to the folder holding data/meshes)",
+            dir.display()
+        );
         None
     }
 }
@@ -43,7 +46,9 @@ pub const REAL_MESHES: &[(&str, usize)] = &[
 
 /// A scratch directory for one test.
 pub fn scratch(name: &str) -> PathBuf {
-    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("texspace-mesh-tests").join(name);
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("texspace-mesh-tests")
+        .join(name);
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).expect("create scratch dir");
     d
