@@ -79,6 +79,9 @@ fn plan(doc: &GltfDoc, info: &texspace_mesh::PrimitiveInfo, tangent: Tangent, op
             (None, vec![CornerAttribute { name: "TANGENT".into(), values: AttributeValues::Vec4(t.corners) }], t.fallback)
         }
     };
+    // The edit needs only the vertex count and the triangles: the rest goes
+    // now, not after every primitive is planned (peak memory).
+    (g.normals, g.uvs, g.tangents) = (None, Vec::new(), None);
     Ok(Plan::Set(g, index, attrs, fallback))
 }
 
@@ -107,6 +110,7 @@ pub fn run(input: &Path, out: &Path, tangent: Tangent, opts: &BatchOptions, outp
             r
         })
         .collect();
+    release_freed_memory();
     pb.finish_and_clear();
     let (mut written, mut split, mut fallback) = (0usize, 0usize, 0usize);
     for (info, p) in infos.iter().zip(plans) {
@@ -167,4 +171,24 @@ pub fn mikktspace_mesh(mesh: &Mesh) -> (Mesh, usize) {
     m.normals = Some(normals);
     let t = mikktspace(&m.positions, m.normals.as_deref().unwrap_or_default(), &m.uvs, &m.indices);
     (m.with_corner_tangents(&t.corners), t.fallback)
+}
+
+/// Hands the memory the planning threads freed back to the system. glibc
+/// keeps what a thread frees in that thread's arena (and raises its mmap
+/// threshold after large frees), so the MikkTSpace pieces' and the
+/// per-vertex driver's scratch would otherwise stay resident through the
+/// document edit: about a third of the command's peak on a 2M-triangle mesh.
+fn release_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        extern "C" {
+            fn malloc_trim(pad: usize) -> i32;
+        }
+        // SAFETY: malloc_trim takes no pointers and only returns free pages
+        // of glibc's own arenas to the system; any thread may call it.
+        #[allow(unsafe_code)]
+        unsafe {
+            malloc_trim(0);
+        }
+    }
 }

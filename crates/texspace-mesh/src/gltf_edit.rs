@@ -180,15 +180,26 @@ fn same(a: &[f32], b: &[f32]) -> bool {
 /// copies of one input vertex form a chain, so a corner is compared only
 /// with the copies of its own vertex: no hashing, no per-corner allocation.
 pub(crate) fn split_vertices(n: usize, triangles: &[[u32; 3]], attrs: &[CornerValues]) -> Split {
-    let mut source: Vec<u32> = (0..n as u32).collect();
-    let mut corner_of: Vec<Option<usize>> = vec![None; n];
+    // Room for a few percent of split vertices, so that the common case
+    // never doubles these arrays (a doubled one briefly needs three times
+    // its memory while it moves).
+    let room = n + n / 16 + 64;
+    let mut source: Vec<u32> = Vec::with_capacity(room);
+    source.extend(0..n as u32);
+    let mut corner_of: Vec<Option<usize>> = Vec::with_capacity(room);
+    corner_of.resize(n, None);
     // Output vertex -> the next copy of the same input vertex.
-    let mut next: Vec<u32> = vec![NONE; n];
+    let mut next: Vec<u32> = Vec::with_capacity(room);
+    next.resize(n, NONE);
     // Values given through one index for every attribute: corners naming
     // the same value are equal without comparing it (`named[o]`: the value
     // the corner that made output vertex `o` names).
     let shared_index = attrs.first().and_then(|a| a.index).filter(|ix| attrs.iter().all(|a| a.index.is_some_and(|j| core::ptr::eq(j, *ix))));
-    let mut named: Vec<u32> = if shared_index.is_some() { vec![NONE; n] } else { Vec::new() };
+    let mut named: Vec<u32> = Vec::new();
+    if shared_index.is_some() {
+        named.reserve_exact(room);
+        named.resize(n, NONE);
+    }
     let equal = |c: usize, d: usize| attrs.iter().all(|a| same(a.at(c), a.at(d)));
     let mut tris = Vec::with_capacity(triangles.len());
     for (t, tri) in triangles.iter().enumerate() {
