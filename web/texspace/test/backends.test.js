@@ -67,6 +67,21 @@ test('scalar and SIMD128 builds: frames, status and lights bit for bit (soup and
   assert.ok(n > 50000);
 });
 
+test('scalar and SIMD128 builds: the default options (estimate, depth 1, direction: the lanes\' own loop) bit for bit at every size', { skip }, () => {
+  // The generic tile driver runs the default options in a loop of their
+  // own (no dispatch on rule, depth or mode), so they are checked at every
+  // size, soup and indexed, beside the mixed options above.
+  for (const [si, t] of SIZES.entries()) {
+    for (const indexed of [false, true]) {
+      const { p, c, ix } = randomMesh(t, indexed, 3000 + 2 * si + indexed);
+      const a = S.computeFrames(p, c, ix);
+      const b = V.computeFrames(p, c, ix);
+      sameBits(a.frames, b.frames, `T=${t} ${indexed ? 'indexed' : 'soup'}, default options: frames`);
+      assert.deepEqual(a.status, b.status);
+    }
+  }
+});
+
 test('scalar and SIMD128 builds: vertexFrames and the rescaler bit for bit', { skip }, () => {
   for (const [si, t] of SIZES.entries()) {
     for (const indexed of [false, true]) {

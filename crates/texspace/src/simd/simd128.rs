@@ -6,7 +6,7 @@
 //! scalar kernel's results bit for bit. (NaN payloads may differ between
 //! engines, but no NaN reaches the output: such lanes take the fallback.)
 
-use super::tile::{full_tile_indices, gather_checked, write_records, Lanes};
+use super::tile::{full_tile_indices, gather_checked, Lanes};
 use crate::scalar::{Mask, Scalar};
 use crate::view::{BatchError, MeshView};
 use core::arch::wasm32::*;
@@ -96,6 +96,11 @@ impl Lanes<4> for F32x4 {
     /// position as one 16-byte vector (its xyz and the next vertex's x) and
     /// its uv as one 8-byte load, and transposes them with shuffles; other
     /// tiles take the checked stack gather, which names a bad index.
+    ///
+    /// (Each corner written out, no loop over `k` and no zeroed arrays to
+    /// fill: an array indexed in a loop stays in linear memory in
+    /// WebAssembly, where every access is a real load or store and the
+    /// zeroing a `memory.fill`, which V8 compiles to a call.)
     #[inline(always)]
     #[allow(clippy::type_complexity)]
     fn gather(mesh: &MeshView<f32>, t0: usize, n: usize) -> Result<([[Self; 3]; 3], [[Self; 2]; 3]), BatchError> {
@@ -104,43 +109,34 @@ impl Lanes<4> for F32x4 {
         };
         let pp = mesh.positions.as_ptr().cast::<f32>();
         let up = mesh.uvs.as_ptr().cast::<f32>();
-        let mut p = [[F32x4(f32x4_splat(0.0)); 3]; 3];
-        let mut c = [[F32x4(f32x4_splat(0.0)); 2]; 3];
-        for k in 0..3 {
-            // SAFETY: every index is < v − 1, so the 16 bytes from vertex i
-            // (its xyz and the next vertex's x) and the 8 bytes of uv i lie
-            // inside the arrays (wasm loads are unaligned).
-            let (r, u) = unsafe {
-                (
-                    quad!(|j| v128_load(pp.add(3 * ix[j][k]).cast::<v128>())),
-                    quad!(|j| v128_load64_zero(up.add(2 * ix[j][k]).cast::<u64>())),
-                )
-            };
-            // x0 x1 y0 y1, x2 x3 y2 y3, z0 z1 . ., z2 z3 . .
-            let a = i32x4_shuffle::<0, 4, 1, 5>(r[0], r[1]);
-            let b = i32x4_shuffle::<0, 4, 1, 5>(r[2], r[3]);
-            let e = i32x4_shuffle::<2, 6, 3, 7>(r[0], r[1]);
-            let f = i32x4_shuffle::<2, 6, 3, 7>(r[2], r[3]);
-            p[k] = [
-                F32x4(i32x4_shuffle::<0, 1, 4, 5>(a, b)),
-                F32x4(i32x4_shuffle::<2, 3, 6, 7>(a, b)),
-                F32x4(i32x4_shuffle::<0, 1, 4, 5>(e, f)),
-            ];
-            // s0 t0 s1 t1, s2 t2 s3 t3
-            let g = i32x4_shuffle::<0, 1, 4, 5>(u[0], u[1]);
-            let h = i32x4_shuffle::<0, 1, 4, 5>(u[2], u[3]);
-            c[k] = [F32x4(i32x4_shuffle::<0, 2, 4, 6>(g, h)), F32x4(i32x4_shuffle::<1, 3, 5, 7>(g, h))];
-        }
-        Ok((p, c))
+        // SAFETY: every index is < v − 1 (full_tile_indices), as `corner` needs.
+        let (p0, c0) = unsafe { corner(pp, up, [ix[0][0], ix[1][0], ix[2][0], ix[3][0]]) };
+        let (p1, c1) = unsafe { corner(pp, up, [ix[0][1], ix[1][1], ix[2][1], ix[3][1]]) };
+        let (p2, c2) = unsafe { corner(pp, up, [ix[0][2], ix[1][2], ix[2][2], ix[3][2]]) };
+        Ok(([p0, p1, p2], [c0, c1, c2]))
     }
     /// A full tile: columns 0–3 and 4–7 by two 4×4 shuffle transposes and
     /// two 16-byte stores per record, column 8 by a lane store.
     #[inline(always)]
     fn write_frames(m: &[[Self; 3]; 3], lanes: usize, out: &mut [[[f32; 3]; 3]]) {
-        if lanes < 4 {
-            return write_records::<Self, 4>(m, lanes, out.as_flattened_mut().as_flattened_mut());
-        }
         let col = |i: usize| m[i / 3][i % 3].0;
+        if lanes < 4 {
+            // The columns stored one by one (constant indices) before the
+            // generic loop over them: `m` itself is then never indexed by a
+            // variable, so it stays in registers rather than being stored
+            // to linear memory on every tile.
+            let mut lane = [[0f32; 4]; 9];
+            for (i, l) in lane.iter_mut().enumerate() {
+                F32x4(col(i)).store(l);
+            }
+            let dst = out.as_flattened_mut().as_flattened_mut();
+            for (j, rec) in dst.chunks_exact_mut(9).take(lanes).enumerate() {
+                for (i, x) in rec.iter_mut().enumerate() {
+                    *x = lane[i][j];
+                }
+            }
+            return;
+        }
         let lo = transpose4([col(0), col(1), col(2), col(3)]);
         let hi = transpose4([col(4), col(5), col(6), col(7)]);
         let last = col(8);
@@ -174,6 +170,35 @@ impl Lanes<4> for F32x4 {
     fn bits(m: M32x4) -> u32 {
         i32x4_bitmask(m.0) as u32
     }
+}
+
+/// One corner of a tile: the positions `[x, y, z]` and uvs `[s, t]` of
+/// vertices `i[0..4]` in lane order.
+///
+/// # Safety
+/// Every `i[j]` must be below `v − 1` for `pp` of `3v` and `up` of `2v`
+/// floats: the 16 bytes from vertex `i[j]` (its xyz and the next vertex's
+/// x) and the 8 bytes of its uv are read (wasm loads are unaligned).
+#[inline(always)]
+unsafe fn corner(pp: *const f32, up: *const f32, i: [usize; 4]) -> ([F32x4; 3], [F32x4; 2]) {
+    let r = quad!(|j| v128_load(pp.add(3 * i[j]).cast::<v128>()));
+    let u = quad!(|j| v128_load64_zero(up.add(2 * i[j]).cast::<u64>()));
+    // x0 x1 y0 y1, x2 x3 y2 y3, z0 z1 . ., z2 z3 . .
+    let a = i32x4_shuffle::<0, 4, 1, 5>(r[0], r[1]);
+    let b = i32x4_shuffle::<0, 4, 1, 5>(r[2], r[3]);
+    let e = i32x4_shuffle::<2, 6, 3, 7>(r[0], r[1]);
+    let f = i32x4_shuffle::<2, 6, 3, 7>(r[2], r[3]);
+    // s0 t0 s1 t1, s2 t2 s3 t3
+    let g = i32x4_shuffle::<0, 1, 4, 5>(u[0], u[1]);
+    let h = i32x4_shuffle::<0, 1, 4, 5>(u[2], u[3]);
+    (
+        [
+            F32x4(i32x4_shuffle::<0, 1, 4, 5>(a, b)),
+            F32x4(i32x4_shuffle::<2, 3, 6, 7>(a, b)),
+            F32x4(i32x4_shuffle::<0, 1, 4, 5>(e, f)),
+        ],
+        [F32x4(i32x4_shuffle::<0, 2, 4, 6>(g, h)), F32x4(i32x4_shuffle::<1, 3, 5, 7>(g, h))],
+    )
 }
 
 /// `out[j]` lane `i` = `r[i]` lane `j`.

@@ -13,6 +13,7 @@
 
 use crate::frame::{FrameOptions, LightStrategy, Mode, Status};
 use crate::kernel;
+use crate::rule::NormalScale;
 use crate::scalar::Scalar;
 use crate::view::{corner_indices, scalar_lights_one, BatchError, MeshView, Summary};
 
@@ -273,7 +274,9 @@ fn tile_statuses<L: Lanes<N>, const N: usize>(
     status: &mut [Status],
     sum: &mut Summary,
 ) -> u32 {
-    let bits = [g.non_finite, g.positions, g.uvs, oor, mirrored].map(L::bits);
+    // (Written out, not an array `map`: a mapped array may stay in memory,
+    // which in WebAssembly is a store and a load of every mask per tile.)
+    let bits = [L::bits(g.non_finite), L::bits(g.positions), L::bits(g.uvs), L::bits(oor), L::bits(mirrored)];
     lane_statuses(bits, lanes, status, sum)
 }
 
@@ -291,13 +294,38 @@ pub(super) fn frames_tiles<L: Lanes<N>, const N: usize>(
     assert!(out.len() == status.len() && N <= 32);
     let depth = fo.depth_factor::<f32>().map(|d| L::splat(d as f64));
     let vector = fo.mode == Mode::Vector;
+    // The common case with constant rule and mode (as the AVX-512 driver
+    // does), so that its loop has no dispatch on them: one straight run of
+    // lane operations from the gather to the stores, which a JIT's register
+    // allocator (V8's, for SIMD128) handles far better than values live
+    // across the rule's branches.
+    if fo.rule == NormalScale::Estimate && depth.is_none() && !vector {
+        frames_loop::<L, N>(mesh, first, fo, NormalScale::Estimate, None, false, out, status)
+    } else {
+        frames_loop::<L, N>(mesh, first, fo, fo.rule, depth, vector, out, status)
+    }
+}
+
+/// The loop of [`frames_tiles`] with the rule, depth and mode given.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn frames_loop<L: Lanes<N>, const N: usize>(
+    mesh: &MeshView<f32>,
+    first: usize,
+    fo: &FrameOptions,
+    rule: NormalScale,
+    depth: Option<L>,
+    vector: bool,
+    out: &mut [[[f32; 3]; 3]],
+    status: &mut [Status],
+) -> Result<Summary, BatchError> {
     let mut sum = Summary::default();
     let count = status.len();
     let mut i = 0;
     while i < count {
         let lanes = (count - i).min(N);
         let (p, c) = L::gather(mesh, first + i, lanes)?;
-        let r = kernel::frame(&p, &c, fo.rule, depth, vector);
+        let r = kernel::frame(&p, &c, rule, depth, vector);
         let o = &mut out[i..i + lanes];
         L::write_frames(&r.matrix, lanes, o);
         let st = &mut status[i..i + lanes];
