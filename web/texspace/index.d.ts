@@ -55,7 +55,12 @@ export interface FrameOptions {
 }
 
 export interface ComputeFramesOptions extends FrameOptions {
-  /** Arrays to copy the results into instead of new ones (e.g. a BufferAttribute's array): frames T·9, status T. Not with `into`. */
+  /**
+   * Arrays to copy the results into instead of new ones (e.g. a
+   * BufferAttribute's array): frames T·9, status T. Not with `into`. Filled
+   * a range of triangles at a time: a call that throws may leave the ranges
+   * before the bad triangle written.
+   */
   out?: { frames?: Float32Array; status?: Uint8Array };
   /**
    * A framesBuffer(T) of this instance: the results are computed straight

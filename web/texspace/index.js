@@ -21,6 +21,7 @@
 import { scalarBase64, simd128Base64 } from './generated/texspace_wasm.js';
 
 import { residentApi } from './resident.js';
+import { CHUNK, framesByChunks } from './chunked.js';
 import { RULES, typeName, checkLights, parseOptions, splitArgs, checkMesh, copyOut, timer, outputs, checkBytes, checkAttached } from './checks.js';
 
 export { RULES };
@@ -207,7 +208,9 @@ function meshSpecs(positions, uvs, ix) {
  * Texture frames of every triangle. With \`opts.out = {frames, status}\`
  * (a Float32Array of T·9, a Uint8Array of T; either may be left out) the
  * results are written there — e.g. a BufferAttribute's array — instead of
- * into new arrays. With \`opts.into\` (a \`framesBuffer(T)\`) they are
+ * into new arrays (either way they are computed and copied out 16,384
+ * triangles at a time; if the call throws, \`out\` may hold the results of
+ * the ranges before the bad triangle). With \`opts.into\` (a \`framesBuffer(T)\`) they are
  * computed straight into that buffer in WebAssembly memory, no copy out,
  * and the result's arrays are its views.
  * @returns {{frames: Float32Array, status: Uint8Array, triangles: number}}
@@ -232,16 +235,17 @@ export function computeFrames(positions, uvs, indices, opts) {
     });
   }
   const res = outputs(fn, opts?.out, { frames: [Float32Array, 9 * t], status: [Uint8Array, t] });
+  // Copied out CHUNK triangles at a time (chunked.js); 16- and 8-bit and
+  // signed indices, which the core widens on every call, in one call.
+  const chunk = kind <= 1 ? Math.min(t, CHUNK) : t;
   clock('validate');
-  return withBuffers(fn, [...meshSpecs(positions, uvs, ix), { what: 'the frames (36 bytes per triangle)', bytes: 36 * t }, { what: 'the status', bytes: t }], ([pp, pu, pi, po, ps]) => {
+  return withBuffers(fn, [...meshSpecs(positions, uvs, ix), { what: 'the frames (36 bytes per triangle)', bytes: 36 * chunk }, { what: 'the status', bytes: chunk }], ([pp, pu, pi, po, ps]) => {
+    const frames = res.frames ?? new Float32Array(9 * t);
+    const status = res.status ?? new Uint8Array(t);
     clock('copyIn');
-    const rc = W.ts_frames(pp, pu, v, pi, ix ? ix.length : 0, kind, o.ruleCode, o.ruleK, o.depth, o.modeCode, po, ps);
-    if (rc !== 0) throw new RangeError(`${fn}: ${wasmError()}`);
-    clock('core');
-    const buf = W.memory.buffer;
-    const frames = copyOut(new Float32Array(buf, po, 9 * t), res.frames);
-    const status = copyOut(new Uint8Array(buf, ps, t), res.status);
-    clock('copyOut');
+    const nix = ix ? ix.length : 0;
+    const call = (first, n) => W.ts_frames_range(pp, pu, v, pi, nix, kind, o.ruleCode, o.ruleK, o.depth, o.modeCode, first, n, po, ps);
+    framesByChunks(W, fn, wasmError, call, t, chunk, po, ps, frames, status, clock);
     return { frames, status, triangles: t };
   });
 }

@@ -17,6 +17,7 @@
 // (the memory) it was made in.
 
 import { checkMesh, checkLights, checkBytes, parseOptions, outputs, copyOut, timer, typeName } from './checks.js';
+import { CHUNK, framesByChunks } from './chunked.js';
 
 /**
  * The resident API over one instance of the core: `core()` gives its
@@ -179,6 +180,7 @@ export function residentApi({ core, wasmError }) {
     if (ix) views.indices().set(inputs[2]);
 
     let own = null; // the frames buffer computeFrames writes when given no \`into\`
+    let chunkOut = null; // the CHUNK-triangle buffer computeFrames copies \`out\` through
     let lightsOut = null; // {pd, ps, bytes, n}: transformLights' directions and status
     let freed = false;
     const live = (what) => {
@@ -194,6 +196,19 @@ export function residentApi({ core, wasmError }) {
       checkOutInto(fn, opts);
       const res = outputs(fn, opts?.out, { frames: [Float32Array, 9 * t], status: [Uint8Array, t] });
       const into = opts?.into ?? null;
+      if (into === null && opts?.out !== undefined && opts.out !== null) {
+        // Copied out CHUNK triangles at a time through a small buffer of
+        // the mesh's own (chunked.js), not through a whole frames buffer.
+        const c = (chunkOut ??= makeFramesBuffer(fn, Math.min(t, CHUNK)));
+        const { pf, ps } = framesInternals.get(c);
+        const frames = res.frames ?? new Float32Array(9 * t);
+        const status = res.status ?? new Uint8Array(t);
+        clock('validate');
+        const W = core();
+        const call = (first, n) => W.ts_frames_range(pp, pu, v, pi, nix, kind, o.ruleCode, o.ruleK, o.depth, o.modeCode, first, n, pf, ps);
+        framesByChunks(W, fn, wasmError, call, t, c.triangles, pf, ps, frames, status, clock);
+        return { frames, status, triangles: t };
+      }
       const fb = into ?? (own ??= makeFramesBuffer(fn, t));
       const b = into ? intoTarget(fn, into, t) : framesInternals.get(own);
       clock('validate');
@@ -283,6 +298,7 @@ export function residentApi({ core, wasmError }) {
         freed = true;
         ptrs.forEach((p, i) => core().ts_free(p, sizes[i][1]));
         own?.free();
+        chunkOut?.free();
         releaseLights();
       },
     });

@@ -240,7 +240,23 @@ pub fn frames(positions: &[f32], uvs: &[f32], indices: Indices, opts: FrameOptio
     if out.len() != 9 * t || status.len() != t {
         return Err(format!("output buffers hold {} floats and {} codes for {t} triangles", out.len(), status.len()));
     }
-    let s = batch::frames(&m.view(), &one_thread(opts), as_matrices_mut(out), as_status_mut(status)).map_err(|e| e.to_string())?;
+    frames_of(&m, 0, opts, out, status)
+}
+
+/// [`frames`] of triangles `first .. first + status.len()` only (`out`
+/// gets their `9·status.len()` floats): the results and messages of
+/// [`frames`] for those triangles (a triangle is named by its number in
+/// the whole mesh). For copying results out a cache-sized range at a time.
+pub fn frames_range(positions: &[f32], uvs: &[f32], indices: Indices, opts: FrameOptions, first: usize, out: &mut [f32], status: &mut [u8]) -> Result<Summary, String> {
+    let m = Mesh::new(positions, uvs, indices)?;
+    if out.len() != 9 * status.len() {
+        return Err(format!("output buffers hold {} floats and {} codes", out.len(), status.len()));
+    }
+    frames_of(&m, first, opts, out, status)
+}
+
+fn frames_of(m: &Mesh, first: usize, opts: FrameOptions, out: &mut [f32], status: &mut [u8]) -> Result<Summary, String> {
+    let s = batch::frames_range(&m.view(), &one_thread(opts), first, as_matrices_mut(out), as_status_mut(status)).map_err(|e| e.to_string())?;
     m.finite(&s)?;
     Ok(s)
 }
@@ -449,6 +465,36 @@ pub unsafe extern "C" fn ts_frames(
     code(indices(index_ptr, index_len, index_kind).and_then(|ix| {
         let o = options(rule, rule_k, depth, mode)?;
         frames(slice(positions, 3 * vertices), slice(uvs, 2 * vertices), ix, o, slice_mut(out, 9 * t), slice_mut(status, t))
+    }))
+}
+
+/// [`frames_range`] over linear memory: arguments as [`ts_frames`], plus
+/// `first` and `count` (the triangles `first .. first + count`); `out`
+/// holds `9·count` floats, `status` `count` bytes.
+///
+/// # Safety
+/// Every pointer must be valid for the lengths above.
+#[no_mangle]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn ts_frames_range(
+    positions: *const f32,
+    uvs: *const f32,
+    vertices: usize,
+    index_ptr: *const u8,
+    index_len: usize,
+    index_kind: u32,
+    rule: u32,
+    rule_k: f64,
+    depth: f64,
+    mode: u32,
+    first: usize,
+    count: usize,
+    out: *mut f32,
+    status: *mut u8,
+) -> i32 {
+    code(indices(index_ptr, index_len, index_kind).and_then(|ix| {
+        let o = options(rule, rule_k, depth, mode)?;
+        frames_range(slice(positions, 3 * vertices), slice(uvs, 2 * vertices), ix, o, first, slice_mut(out, 9 * count), slice_mut(status, count))
     }))
 }
 

@@ -184,3 +184,46 @@ fn the_scale_table_checks_its_arguments() {
     let e = vertex_scale_table(&m, &vi[1..], &mut out).unwrap_err();
     assert!(e.contains("need"), "{e}");
 }
+
+#[test]
+fn frames_range_over_consecutive_ranges_is_frames_and_names_triangles_in_the_whole_mesh() {
+    // A strip of 11 triangles (one degenerate), soup and indexed.
+    let n = 11;
+    let mut p = Vec::new();
+    let mut c = Vec::new();
+    for i in 0..n + 2 {
+        let x = i as f32;
+        p.extend([x, (i % 2) as f32, 0.1 * x * x]);
+        c.extend([0.5 * x, (i % 2) as f32]);
+    }
+    // Vertex 6 at vertex 5's uv: triangles 4, 5 and 6 have a repeated uv.
+    c[12] = c[10];
+    c[13] = c[11];
+    let ix: Vec<u32> = (0..n as u32).flat_map(|t| [t, t + 1, t + 2]).collect();
+    let soup_p: Vec<f32> = ix.iter().flat_map(|&v| p[3 * v as usize..3 * v as usize + 3].to_vec()).collect();
+    let soup_c: Vec<f32> = ix.iter().flat_map(|&v| c[2 * v as usize..2 * v as usize + 2].to_vec()).collect();
+    let o = FrameOptions::default();
+    for (pp, cc, idx) in [(&p, &c, Indices::U32(&ix)), (&soup_p, &soup_c, Indices::None)] {
+        let (mut whole, mut st) = (vec![0.0f32; 9 * n], vec![0u8; n]);
+        frames(pp, cc, idx, o, &mut whole, &mut st).unwrap();
+        assert!(st.iter().any(|&s| s != 0), "the strip has a degenerate triangle");
+        for step in [1, 3, 4, 5, 11] {
+            let (mut parts, mut ps) = (vec![0.0f32; 9 * n], vec![9u8; n]);
+            for first in (0..n).step_by(step) {
+                let k = step.min(n - first);
+                frames_range(pp, cc, idx, o, first, &mut parts[9 * first..9 * (first + k)], &mut ps[first..first + k]).unwrap();
+            }
+            assert_eq!(parts.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), whole.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), "step {step}");
+            assert_eq!(ps, st);
+        }
+    }
+    // A bad index of triangle 9, found by the range 8..10, is named as triangle 9.
+    let mut bad = ix.clone();
+    bad[3 * 9 + 1] = 99;
+    let (mut out, mut st) = ([0.0f32; 18], [0u8; 2]);
+    let e = frames_range(&p, &c, Indices::U32(&bad), o, 8, &mut out, &mut st).unwrap_err();
+    assert!(e.contains("triangle 9, corner 1: vertex index 99 is out of range"), "{e}");
+    // A range past the end is an error, not a panic.
+    let e = frames_range(&p, &c, Indices::U32(&ix), o, 10, &mut out, &mut st).unwrap_err();
+    assert!(e.contains("out of range"), "{e}");
+}
