@@ -262,6 +262,12 @@ export interface MeshBuffer {
   computeFrames(opts?: ComputeFramesOptions): FramesResult;
   /** Unit texture-space light directions (as transformLights) of the uploaded mesh. */
   transformLights(lights: Float32Array, opts?: LightOptions): LightsResult;
+  /**
+   * Per-vertex frames (as vertexFrames, without `triangles`) of the uploaded
+   * mesh: the arrays are views of buffers the mesh owns, overwritten by its
+   * next vertexFrames call (which, after the first, allocates nothing).
+   */
+  vertexFrames(opts?: FrameOptions): VertexFramesResult;
   /** Release the inputs and the result buffers the mesh owns (idempotent; not a framesBuffer given as `into`). */
   free(): void;
 }

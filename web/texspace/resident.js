@@ -180,6 +180,7 @@ export function residentApi({ core, wasmError }) {
     if (ix) views.indices().set(inputs[2]);
 
     let own = null; // the frames buffer computeFrames writes when given no \`into\`
+    let slot = 0; // the module's VertexSlot of vertexFrames (0 until its first call)
     let chunkOut = null; // the CHUNK-triangle buffer computeFrames copies \`out\` through
     let lightsOut = null; // {pd, ps, bytes, n}: transformLights' directions and status
     let freed = false;
@@ -262,6 +263,33 @@ export function residentApi({ core, wasmError }) {
       return { directions, status, triangles: t, lights: n };
     }
 
+    /** Per-vertex frames into the mesh's own slot in the module (crates/texspace-wasm slot.rs): views out, no copies. */
+    function vertexFrames(opts) {
+      const fn = 'meshBuffer.vertexFrames';
+      live('vertexFrames');
+      const clock = timer(opts?.timings);
+      const o = parseOptions(fn, opts);
+      if (o.modeCode !== 0) throw new RangeError(`${fn}: per-vertex frames average the rows of M: mode must be "direction"`);
+      if (opts?.triangles) throw new TypeError(`${fn}: the per-triangle frames are mesh.computeFrames()'s (triangles is not taken here)`);
+      const W = core();
+      if (slot === 0) slot = W.ts_vertex_slot_new();
+      clock('validate');
+      const rc = W.ts_vertex_slot_frames(slot, pp, pu, v, pi, nix, kind, o.ruleCode, o.ruleK, o.depth);
+      if (rc !== 0) throw new RangeError(`${fn}: ${wasmError()}`);
+      clock('core');
+      const n = W.ts_vertex_slot_count(slot);
+      const buf = W.memory.buffer;
+      const at = (field) => W.ts_vertex_slot_ptr(slot, field);
+      return {
+        frames: new Float32Array(buf, at(0), 9 * n),
+        vertexStatus: new Uint8Array(buf, at(1), n),
+        remap: new Uint32Array(buf, at(2), n),
+        indices: new Uint32Array(buf, at(3), 3 * t),
+        vertices: n,
+        triangles: t,
+      };
+    }
+
     function releaseLights() {
       if (lightsOut === null) return;
       core().ts_free(lightsOut.pd, lightsOut.bytes);
@@ -292,6 +320,7 @@ export function residentApi({ core, wasmError }) {
       },
       computeFrames,
       transformLights,
+      vertexFrames,
       /** Release the inputs and the result buffers it owns (idempotent; not a framesBuffer given as \`into\`). */
       free() {
         if (freed) return;
@@ -299,6 +328,7 @@ export function residentApi({ core, wasmError }) {
         ptrs.forEach((p, i) => core().ts_free(p, sizes[i][1]));
         own?.free();
         chunkOut?.free();
+        if (slot !== 0) core().ts_vertex_slot_free(slot);
         releaseLights();
       },
     });

@@ -33,6 +33,8 @@ pub mod textures;
 use texspace::{batch, BatchOptions, FrameOptions, Lights, MeshView, Mode, NormalScale, Status, Summary, VertexFrames};
 
 mod rescale;
+mod slot;
+pub use slot::VertexSlot;
 pub use rescale::{vertex_scale_table, COLUMNS as SCALE_COLUMNS};
 
 /// Rule codes of the ABI, in the order of SPEC §4's table; [`RULE_FIXED`]
@@ -334,11 +336,19 @@ pub fn vertex_frames(positions: &[f32], uvs: &[f32], indices: Indices, opts: Fra
             texspace::vertex::from_triangle_frames(&view, None, out, status).map_err(|e| e.to_string())?
         }
     };
-    let mut matrices = Vec::with_capacity(9 * v.len());
-    for i in 0..v.len() {
-        matrices.extend(v.matrix(i).iter().flatten());
-    }
+    let mut matrices = Vec::new();
+    flatten_matrices(&v, &mut matrices);
     Ok(VertexResult { frames: v, matrices })
+}
+
+/// `m` = [`VertexFrames::matrix`] of every output vertex, row-major (its
+/// memory reused).
+fn flatten_matrices(v: &VertexFrames<f32>, m: &mut Vec<f32>) {
+    m.clear();
+    m.reserve(9 * v.len());
+    for i in 0..v.len() {
+        m.extend(v.matrix(i).iter().flatten());
+    }
 }
 
 // ---------------------------------------------------------------- the C ABI
@@ -591,6 +601,11 @@ pub extern "C" fn ts_vertex_count() -> usize {
 pub extern "C" fn ts_vertex_ptr(field: u32) -> *const u8 {
     let g = VERTEX.lock().unwrap_or_else(|p| p.into_inner());
     let Some(r) = g.as_ref() else { return core::ptr::null() };
+    result_ptr(r, field)
+}
+
+/// Field `field` of `r` for the ABI (see [`ts_vertex_ptr`]).
+fn result_ptr(r: &VertexResult, field: u32) -> *const u8 {
     match field {
         0 => r.matrices.as_ptr().cast(),
         1 => r.frames.status.as_ptr().cast(),

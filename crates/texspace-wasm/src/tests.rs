@@ -227,3 +227,33 @@ fn frames_range_over_consecutive_ranges_is_frames_and_names_triangles_in_the_who
     let e = frames_range(&p, &c, Indices::U32(&ix), o, 10, &mut out, &mut st).unwrap_err();
     assert!(e.contains("out of range"), "{e}");
 }
+
+#[test]
+fn a_vertex_slot_gives_vertex_frames_bit_for_bit_and_reuses_its_memory() {
+    let (p, c, ix) = grid(24);
+    let bits = |a: &[f32]| a.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    let mut slot = VertexSlot::default();
+    let mut first_ptr = None;
+    // Rules that change b/a (row 2), then the first rule again: each call
+    // must give what a fresh vertex_frames gives, not a leftover.
+    for (k, rule) in [6u32, 0, 4, 6].into_iter().enumerate() {
+        let o = options(rule, 0.0, 1.0 + k as f64, 0).unwrap();
+        let want = vertex_frames(&p, &c, Indices::U32(&ix), o, None).unwrap();
+        slot.compute(&p, &c, Indices::U32(&ix), o).unwrap();
+        let got = slot.result();
+        assert_eq!(bits(&got.matrices), bits(&want.matrices), "rule {rule}");
+        assert_eq!(got.frames.status, want.frames.status);
+        assert_eq!(got.frames.remap, want.frames.remap);
+        assert_eq!(got.frames.indices, want.frames.indices);
+        let ptr = (got.matrices.as_ptr(), got.frames.indices.as_ptr(), got.frames.remap.as_ptr());
+        // After the first call the slot's vectors keep their memory (JavaScript's views stay valid).
+        assert_eq!(*first_ptr.get_or_insert(ptr), ptr, "call {k} moved the result");
+    }
+    // Errors are the flat API's.
+    let mut bad = ix.clone();
+    bad[7] = 9999;
+    let e = slot.compute(&p, &c, Indices::U32(&bad), FrameOptions::default()).unwrap_err();
+    assert!(e.contains("triangle 2, corner 1: vertex index 9999 is out of range"), "{e}");
+    let e = slot.compute(&p, &c, Indices::U32(&ix), options(6, 0.0, 1.0, 1).unwrap()).unwrap_err();
+    assert!(e.contains("mode must be direction"), "{e}");
+}

@@ -59,6 +59,10 @@ init().then(() => {
   const upper = resident.computeFrames({ rule: 'upper' });
   resident.positions.set(positions); // positions written in place (animation)
   lines.push(`framesBuffer: ${row0.count} rows; meshBuffer: ${upper.triangles} triangles, ${resident.computeFrames({ rule: 'lower', into: fb }).frames.length / 9} into`);
+  // Its per-vertex frames: views of buffers it keeps (a depth control re-runs it).
+  const residentSmooth = resident.vertexFrames({ depth: 2 });
+  const vertexNormalRows = new THREE.BufferAttribute(residentSmooth.frames, 9);
+  lines.push(`meshBuffer.vertexFrames: ${residentSmooth.vertices} vertices, ${vertexNormalRows.count} rows, ${residentSmooth.indices.length / 3} triangles`);
   resident.free();
   fb.free();
   // The three.js helper: tangent (vec4) and the rows of M as attributes.

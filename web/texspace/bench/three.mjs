@@ -8,7 +8,9 @@
 // argument checks; the core's checks are inside `core`). The no-copy paths
 // beside the copying ones: `into:` a framesBuffer (results computed in
 // WebAssembly memory, handed back as views: no copy out) and a meshBuffer
-// (the inputs uploaded once, before the rounds: no copy in either).
+// (the inputs uploaded once, before the rounds: no copy in either), and
+// that meshBuffer's vertexFrames (views of results it keeps in
+// WebAssembly memory, reused by its next call: no copy either way).
 //
 //   npm run build && node bench/three.mjs [SEGMENTS] [ROUNDS]
 import { sphereFromArgs } from './sphere.mjs';
@@ -41,6 +43,7 @@ for (const [name, m] of [
   uploads[name] = performance.now() - u0;
   contenders[`meshBuffer ${name}: computeFrames() (inputs resident, views out)`] = (timings) => mesh.computeFrames({ timings });
   contenders[`vertexFrames ${name}`] = (timings) => m.vertexFrames(positions, uvs, indices, { timings });
+  contenders[`meshBuffer ${name}: vertexFrames() (inputs resident, views out)`] = (timings) => mesh.vertexFrames({ timings });
 }
 
 const cold = {}; // the warm-up round: each call's first, on fresh memory (page faults) and before V8's optimising tier

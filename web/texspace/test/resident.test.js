@@ -96,6 +96,40 @@ test('meshBuffer: after the first call, computeFrames allocates nothing (the vie
   }
 });
 
+test('meshBuffer.vertexFrames: bit for bit vertexFrames (sizes, index types, rules), views that stay attached across its own calls', () => {
+  for (const [name, M] of INSTANCES) {
+    for (const [si, t] of SIZES.entries()) {
+      if (t > 5000) continue;
+      const indexed = si % 3 !== 0;
+      const { p, c, ix } = randomMesh(t, indexed, 500 + si);
+      const mb = M.meshBuffer(p, c, withIndexType(ix, INDEX_TYPES[si % INDEX_TYPES.length]));
+      let first = null;
+      for (const [k, rule] of [RULE_CHOICES[si % RULE_CHOICES.length], 'estimate', 'harmonic'].entries()) {
+        const o = { rule, depth: [1, 2.5, 0.4][k] };
+        const want = M.vertexFrames(p, c, ix, o);
+        const got = mb.vertexFrames(o);
+        const what = `${name} T=${t} ${indexed ? 'indexed' : 'soup'} ${rule}`;
+        sameBits(got.frames, want.frames, `${what}: frames`, ['resident', 'copied']);
+        assert.deepEqual([...got.vertexStatus], [...want.vertexStatus]);
+        assert.deepEqual([...got.remap], [...want.remap]);
+        assert.deepEqual([...got.indices], [...want.indices]);
+        assert.equal(got.vertices, want.vertices);
+        if (first === null) {
+          first = got;
+        } else if (t > 0) {
+          // The same buffers, overwritten: no allocation in between (the view of the first call is still attached).
+          assert.equal(first.frames.length, 9 * got.vertices, `${what}: first view still attached`);
+          assert.equal(first.frames.byteOffset, got.frames.byteOffset);
+        }
+      }
+      assert.throws(() => mb.vertexFrames({ mode: 'vector' }), /meshBuffer\.vertexFrames: .*mode must be "direction"/);
+      assert.throws(() => mb.vertexFrames({ triangles: true }), /meshBuffer\.vertexFrames: the per-triangle frames are mesh\.computeFrames\(\)'s/);
+      mb.free();
+      assert.throws(() => mb.vertexFrames(), /meshBuffer: vertexFrames of a freed mesh/);
+    }
+  }
+});
+
 test('meshBuffer: positions written in place (an animated mesh) are used by the next call, and checked by the core', () => {
   const { p, c, ix } = randomMesh(300, true, 5);
   const mb = A.meshBuffer(p, c, ix);
