@@ -223,30 +223,45 @@ export function computeFrames(positions, uvs, indices, opts) {
   const o = parseOptions(fn, opts);
   R.checkOutInto(fn, opts);
   const into = opts?.into ?? null;
-  if (into !== null) {
-    const b = R.intoTarget(fn, into, t);
-    clock('validate');
-    return withBuffers(fn, meshSpecs(positions, uvs, ix), ([pp, pu, pi]) => {
-      clock('copyIn');
-      const rc = W.ts_frames(pp, pu, v, pi, ix ? ix.length : 0, kind, o.ruleCode, o.ruleK, o.depth, o.modeCode, b.pf, b.ps);
-      if (rc !== 0) throw new RangeError(`${fn}: ${wasmError()}`);
-      clock('core');
-      return { frames: into.frames, status: into.status, triangles: t };
-    });
-  }
-  const res = outputs(fn, opts?.out, { frames: [Float32Array, 9 * t], status: [Uint8Array, t] });
-  // Copied out CHUNK triangles at a time (chunked.js); 16- and 8-bit and
-  // signed indices, which the core widens on every call, in one call.
-  const chunk = kind <= 1 ? Math.min(t, CHUNK) : t;
+  const b = into !== null ? R.intoTarget(fn, into, t) : null;
+  const res = into === null ? outputs(fn, opts?.out, { frames: [Float32Array, 9 * t], status: [Uint8Array, t] }) : null;
+  // A range of CHUNK triangles per core call (chunked.js): u32 indices are
+  // copied in a range at a time, and frames that are copied out are
+  // computed into a small buffer and copied from there. A soup's frames
+  // go through ranges when copied out; 16- and 8-bit and signed indices,
+  // which the core widens on every call, take one call.
+  const parts = kind === 1;
+  const chunk = parts || (kind === 0 && into === null) ? Math.min(t, CHUNK) : t;
+  const specs = [
+    { what: 'positions', bytes: positions.byteLength, input: positions },
+    { what: 'uvs', bytes: uvs.byteLength, input: uvs },
+    parts ? { what: 'the indices (a range)', bytes: 12 * chunk } : { what: 'indices', bytes: ix ? ix.byteLength : 0, input: ix },
+  ];
+  if (into === null) specs.push({ what: 'the frames (36 bytes per triangle)', bytes: 36 * chunk }, { what: 'the status', bytes: chunk });
+  // (Indices that are a view of this module's memory would be detached by the allocations.)
+  const ixs = parts && ix.buffer === core().memory.buffer ? ix.slice() : ix;
   clock('validate');
-  return withBuffers(fn, [...meshSpecs(positions, uvs, ix), { what: 'the frames (36 bytes per triangle)', bytes: 36 * chunk }, { what: 'the status', bytes: chunk }], ([pp, pu, pi, po, ps]) => {
-    const frames = res.frames ?? new Float32Array(9 * t);
-    const status = res.status ?? new Uint8Array(t);
+  return withBuffers(fn, specs, ([pp, pu, pi, po, ps]) => {
+    const frames = into === null ? (res.frames ?? new Float32Array(9 * t)) : null;
+    const status = into === null ? (res.status ?? new Uint8Array(t)) : null;
     clock('copyIn');
-    const nix = ix ? ix.length : 0;
-    const call = (first, n) => W.ts_frames_range(pp, pu, v, pi, nix, kind, o.ruleCode, o.ruleK, o.depth, o.modeCode, first, n, po, ps);
+    const rule = [o.ruleCode, o.ruleK, o.depth, o.modeCode];
+    // Where range [first, first + n) goes: the into buffer's place for it, else the chunk buffer.
+    const dst = (first) => (into !== null ? [b.pf + 36 * first, b.ps + first] : [po, ps]);
+    let call;
+    if (parts) {
+      call = (first, n) => {
+        new Uint32Array(W.memory.buffer, pi, 3 * n).set(ixs.subarray(3 * first, 3 * (first + n)));
+        clock('copyIn');
+        return W.ts_frames_part(pp, pu, v, pi, n, ...rule, first, ...dst(first));
+      };
+    } else if (chunk < t) {
+      call = (first, n) => W.ts_frames_range(pp, pu, v, pi, ix ? ix.length : 0, kind, ...rule, first, n, ...dst(first));
+    } else {
+      call = () => W.ts_frames(pp, pu, v, pi, ix ? ix.length : 0, kind, ...rule, ...dst(0));
+    }
     framesByChunks(W, fn, wasmError, call, t, chunk, po, ps, frames, status, clock);
-    return { frames, status, triangles: t };
+    return into !== null ? { frames: into.frames, status: into.status, triangles: t } : { frames, status, triangles: t };
   });
 }
 

@@ -188,6 +188,12 @@ impl<'a> Mesh<'a> {
     /// 4): the first such vertex in triangle order, named as JavaScript
     /// numbers are written.
     fn non_finite_error(&self) -> String {
+        self.non_finite_error_from(0)
+    }
+
+    /// [`Mesh::non_finite_error`] for a part of a mesh whose first
+    /// triangle is triangle `first` of the whole.
+    fn non_finite_error_from(&self, first: usize) -> String {
         let js = |x: f32| {
             if x.is_nan() {
                 "NaN".to_string()
@@ -204,7 +210,7 @@ impl<'a> Mesh<'a> {
                     "positions: vertex {v} has a non-finite coordinate ({} = {}), used by triangle {}",
                     ["x", "y", "z"][a],
                     js(self.positions[v][a]),
-                    c / 3
+                    first + c / 3
                 );
             }
             if let Some(a) = self.uvs[v].iter().position(|x| !x.is_finite()) {
@@ -212,7 +218,7 @@ impl<'a> Mesh<'a> {
                     "uvs: vertex {v} has a non-finite coordinate ({} = {}), used by triangle {}",
                     ["s", "t"][a],
                     js(self.uvs[v][a]),
-                    c / 3
+                    first + c / 3
                 );
             }
         }
@@ -243,6 +249,29 @@ pub fn frames(positions: &[f32], uvs: &[f32], indices: Indices, opts: FrameOptio
         return Err(format!("output buffers hold {} floats and {} codes for {t} triangles", out.len(), status.len()));
     }
     frames_of(&m, 0, opts, out, status)
+}
+
+/// [`frames`] of a part of an indexed mesh: `indices` are the `3n`
+/// indices of its triangles `first .. first + n` (and `out`, `status`
+/// their `9n` floats and `n` codes), so that a caller can copy the indices
+/// in a range at a time; a bad triangle is named by its number in the
+/// whole mesh. Not for a soup (use [`frames_range`]).
+pub fn frames_part(positions: &[f32], uvs: &[f32], indices: &[u32], opts: FrameOptions, first: usize, out: &mut [f32], status: &mut [u8]) -> Result<Summary, String> {
+    let m = Mesh::new(positions, uvs, Indices::U32(indices))?;
+    let t = m.triangles();
+    if out.len() != 9 * t || status.len() != t {
+        return Err(format!("output buffers hold {} floats and {} codes for {t} triangles", out.len(), status.len()));
+    }
+    let s = batch::frames(&m.view(), &one_thread(opts), as_matrices_mut(out), as_status_mut(status)).map_err(|e| match e {
+        texspace::BatchError::IndexOutOfRange { triangle, corner, index, vertices } => {
+            texspace::BatchError::IndexOutOfRange { triangle: first + triangle, corner, index, vertices }.to_string()
+        }
+        e => e.to_string(),
+    })?;
+    if s.non_finite > 0 {
+        return Err(m.non_finite_error_from(first));
+    }
+    Ok(s)
 }
 
 /// [`frames`] of triangles `first .. first + status.len()` only (`out`
@@ -505,6 +534,33 @@ pub unsafe extern "C" fn ts_frames_range(
     code(indices(index_ptr, index_len, index_kind).and_then(|ix| {
         let o = options(rule, rule_k, depth, mode)?;
         frames_range(slice(positions, 3 * vertices), slice(uvs, 2 * vertices), ix, o, first, slice_mut(out, 9 * count), slice_mut(status, count))
+    }))
+}
+
+/// [`frames_part`] over linear memory: `indices` holds `3·count` u32 (the
+/// triangles `first .. first + count`), `out` `9·count` floats, `status`
+/// `count` bytes; the other arguments as [`ts_frames`].
+///
+/// # Safety
+/// Every pointer must be valid for the lengths above.
+#[no_mangle]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn ts_frames_part(
+    positions: *const f32,
+    uvs: *const f32,
+    vertices: usize,
+    indices: *const u32,
+    count: usize,
+    rule: u32,
+    rule_k: f64,
+    depth: f64,
+    mode: u32,
+    first: usize,
+    out: *mut f32,
+    status: *mut u8,
+) -> i32 {
+    code(options(rule, rule_k, depth, mode).and_then(|o| {
+        frames_part(slice(positions, 3 * vertices), slice(uvs, 2 * vertices), slice(indices, 3 * count), o, first, slice_mut(out, 9 * count), slice_mut(status, count))
     }))
 }
 

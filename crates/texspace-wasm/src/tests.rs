@@ -217,12 +217,30 @@ fn frames_range_over_consecutive_ranges_is_frames_and_names_triangles_in_the_who
             assert_eq!(ps, st);
         }
     }
+    // The same by parts of the index list (frames_part).
+    let (mut whole, mut st) = (vec![0.0f32; 9 * n], vec![0u8; n]);
+    frames(&p, &c, Indices::U32(&ix), o, &mut whole, &mut st).unwrap();
+    for step in [1, 4, 11] {
+        let (mut parts, mut ps) = (vec![0.0f32; 9 * n], vec![9u8; n]);
+        for first in (0..n).step_by(step) {
+            let k = step.min(n - first);
+            frames_part(&p, &c, &ix[3 * first..3 * (first + k)], o, first, &mut parts[9 * first..9 * (first + k)], &mut ps[first..first + k]).unwrap();
+        }
+        assert_eq!(parts.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), whole.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), "part step {step}");
+        assert_eq!(ps, st);
+    }
     // A bad index of triangle 9, found by the range 8..10, is named as triangle 9.
     let mut bad = ix.clone();
     bad[3 * 9 + 1] = 99;
     let (mut out, mut st) = ([0.0f32; 18], [0u8; 2]);
     let e = frames_range(&p, &c, Indices::U32(&bad), o, 8, &mut out, &mut st).unwrap_err();
     assert!(e.contains("triangle 9, corner 1: vertex index 99 is out of range"), "{e}");
+    let e = frames_part(&p, &c, &bad[24..30], o, 8, &mut out, &mut st).unwrap_err();
+    assert!(e.contains("triangle 9, corner 1: vertex index 99 is out of range"), "{e}");
+    let mut nan = p.clone();
+    nan[3 * 11 + 2] = f32::NAN; // vertex 11: triangles 9, 10 (and 11, outside this part)
+    let e = frames_part(&nan, &c, &ix[27..33], o, 9, &mut out, &mut st).unwrap_err();
+    assert_eq!(e, "positions: vertex 11 has a non-finite coordinate (z = NaN), used by triangle 9");
     // A range past the end is an error, not a panic.
     let e = frames_range(&p, &c, Indices::U32(&ix), o, 10, &mut out, &mut st).unwrap_err();
     assert!(e.contains("out of range"), "{e}");

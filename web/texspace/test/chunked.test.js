@@ -1,9 +1,10 @@
-// Frames copied out a range at a time (chunked.js): computeFrames with new
-// arrays or `out:` arrays, and meshBuffer.computeFrames with `out:`, go
-// through the core CHUNK triangles per call. Checked bit for bit against
-// the one-call paths (`into:` a framesBuffer, a meshBuffer's own views) on
-// meshes around multiples of CHUNK, on both builds; and a bad triangle in
-// a later range is still named by its number in the whole mesh.
+// Frames a range at a time (chunked.js): computeFrames with new arrays or
+// `out:` arrays, and meshBuffer.computeFrames with `out:`, go through the
+// core CHUNK triangles per call, and computeFrames copies u32 indices in a
+// range at a time (also with `into:`). Checked bit for bit against the
+// one-call path (a meshBuffer's own views) on meshes around multiples of
+// CHUNK, on both builds; and a bad triangle in a later range is still
+// named by its number in the whole mesh.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 
@@ -63,6 +64,9 @@ test('chunked copies out: a bad index or a non-finite corner in a later range is
     const message = new RegExp(`triangle ${bad}, corner 1: vertex index ${v + 5} is out of range \\(there are ${v} vertices\\)`);
     assert.throws(() => m.computeFrames(p, c, wrong), message);
     assert.throws(() => m.computeFrames(p, c, wrong, { out: { frames: new Float32Array(9 * t) } }), message);
+    const fb = m.framesBuffer(t);
+    assert.throws(() => m.computeFrames(p, c, wrong, { into: fb }), message);
+    fb.free();
     const mesh = m.meshBuffer(p, c, wrong);
     assert.throws(() => mesh.computeFrames({ out: {} }), message);
     mesh.free();
