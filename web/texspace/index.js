@@ -208,9 +208,10 @@ function meshSpecs(positions, uvs, ix) {
  * Texture frames of every triangle. With \`opts.out = {frames, status}\`
  * (a Float32Array of T·9, a Uint8Array of T; either may be left out) the
  * results are written there — e.g. a BufferAttribute's array — instead of
- * into new arrays (either way they are computed and copied out 16,384
- * triangles at a time; if the call throws, \`out\` may hold the results of
- * the ranges before the bad triangle). With \`opts.into\` (a \`framesBuffer(T)\`) they are
+ * into new arrays (either way, for a soup or u32 indices, they are
+ * computed and copied out 16,384 triangles at a time: if the call throws,
+ * \`out\` may hold the results of the ranges before the bad triangle).
+ * With \`opts.into\` (a \`framesBuffer(T)\`) they are
  * computed straight into that buffer in WebAssembly memory, no copy out,
  * and the result's arrays are its views.
  * @returns {{frames: Float32Array, status: Uint8Array, triangles: number}}

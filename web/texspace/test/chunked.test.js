@@ -81,3 +81,17 @@ test('chunked copies out: a bad index or a non-finite corner in a later range is
     assert.throws(() => m.computeFrames(p2, c2, ix2, { out: {} }), new RegExp(`positions: vertex ${v} has a non-finite coordinate \\(z = NaN\\), used by triangle ${bad}`));
   }
 });
+
+test('chunked copies in: indices that are a view of the module\'s own memory (a meshBuffer\'s) give the same frames', () => {
+  const t = CHUNK + 300;
+  for (const m of [S, A]) {
+    const { p, c, ix } = randomMesh(t, true, 91);
+    const want = m.computeFrames(p, c, ix);
+    const mb = m.meshBuffer(p, c, ix);
+    // Its views may be detached by the allocations of the call: the package copies such an input first.
+    const got = m.computeFrames(mb.positions, mb.uvs, mb.indices);
+    sameBits(got.frames, want.frames, 'views of wasm memory as inputs', ['views', 'arrays']);
+    assert.deepEqual(got.status, want.status);
+    mb.free();
+  }
+});
