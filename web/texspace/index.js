@@ -12,7 +12,7 @@
 // everywhere; every function is synchronous afterwards. A function called
 // before `init()` has resolved compiles the module synchronously on first
 // use (Node, workers, and browsers' main threads, which allow synchronous
-// compilation of modules under 8 MB — this one is about 140 kB).
+// compilation of modules under 8 MB — this one is about 250 kB).
 //
 // Two builds of the core are embedded, scalar and SIMD128; `init()` takes
 // the SIMD128 one where the engine validates it, `init({ backend:
