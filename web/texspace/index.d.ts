@@ -55,7 +55,12 @@ export interface FrameOptions {
 }
 
 export interface ComputeFramesOptions extends FrameOptions {
-  /** Arrays to copy the results into instead of new ones (e.g. a BufferAttribute's array): frames T·9, status T. Not with `into`. */
+  /**
+   * Arrays to copy the results into instead of new ones (e.g. a
+   * BufferAttribute's array): frames T·9, status T. Not with `into`. Filled
+   * a range of triangles at a time: a call that throws may leave the ranges
+   * before the bad triangle written.
+   */
   out?: { frames?: Float32Array; status?: Uint8Array };
   /**
    * A framesBuffer(T) of this instance: the results are computed straight
@@ -257,6 +262,12 @@ export interface MeshBuffer {
   computeFrames(opts?: ComputeFramesOptions): FramesResult;
   /** Unit texture-space light directions (as transformLights) of the uploaded mesh. */
   transformLights(lights: Float32Array, opts?: LightOptions): LightsResult;
+  /**
+   * Per-vertex frames (as vertexFrames, without `triangles`) of the uploaded
+   * mesh: the arrays are views of buffers the mesh owns, overwritten by its
+   * next vertexFrames call (which, after the first, allocates nothing).
+   */
+  vertexFrames(opts?: FrameOptions): VertexFramesResult;
   /** Release the inputs and the result buffers the mesh owns (idempotent; not a framesBuffer given as `into`). */
   free(): void;
 }

@@ -12,7 +12,7 @@
 // everywhere; every function is synchronous afterwards. A function called
 // before `init()` has resolved compiles the module synchronously on first
 // use (Node, workers, and browsers' main threads, which allow synchronous
-// compilation of modules under 8 MB — this one is about 140 kB).
+// compilation of modules under 8 MB — this one is about 250 kB).
 //
 // Two builds of the core are embedded, scalar and SIMD128; `init()` takes
 // the SIMD128 one where the engine validates it, `init({ backend:
@@ -21,6 +21,7 @@
 import { scalarBase64, simd128Base64 } from './generated/texspace_wasm.js';
 
 import { residentApi } from './resident.js';
+import { CHUNK, framesByChunks } from './chunked.js';
 import { RULES, typeName, checkLights, parseOptions, splitArgs, checkMesh, copyOut, timer, outputs, checkBytes, checkAttached } from './checks.js';
 
 export { RULES };
@@ -207,7 +208,10 @@ function meshSpecs(positions, uvs, ix) {
  * Texture frames of every triangle. With \`opts.out = {frames, status}\`
  * (a Float32Array of T·9, a Uint8Array of T; either may be left out) the
  * results are written there — e.g. a BufferAttribute's array — instead of
- * into new arrays. With \`opts.into\` (a \`framesBuffer(T)\`) they are
+ * into new arrays (either way, for a soup or u32 indices, they are
+ * computed and copied out 16,384 triangles at a time: if the call throws,
+ * \`out\` may hold the results of the ranges before the bad triangle).
+ * With \`opts.into\` (a \`framesBuffer(T)\`) they are
  * computed straight into that buffer in WebAssembly memory, no copy out,
  * and the result's arrays are its views.
  * @returns {{frames: Float32Array, status: Uint8Array, triangles: number}}
@@ -220,29 +224,45 @@ export function computeFrames(positions, uvs, indices, opts) {
   const o = parseOptions(fn, opts);
   R.checkOutInto(fn, opts);
   const into = opts?.into ?? null;
-  if (into !== null) {
-    const b = R.intoTarget(fn, into, t);
-    clock('validate');
-    return withBuffers(fn, meshSpecs(positions, uvs, ix), ([pp, pu, pi]) => {
-      clock('copyIn');
-      const rc = W.ts_frames(pp, pu, v, pi, ix ? ix.length : 0, kind, o.ruleCode, o.ruleK, o.depth, o.modeCode, b.pf, b.ps);
-      if (rc !== 0) throw new RangeError(`${fn}: ${wasmError()}`);
-      clock('core');
-      return { frames: into.frames, status: into.status, triangles: t };
-    });
-  }
-  const res = outputs(fn, opts?.out, { frames: [Float32Array, 9 * t], status: [Uint8Array, t] });
+  const b = into !== null ? R.intoTarget(fn, into, t) : null;
+  const res = into === null ? outputs(fn, opts?.out, { frames: [Float32Array, 9 * t], status: [Uint8Array, t] }) : null;
+  // A range of CHUNK triangles per core call (chunked.js): u32 indices are
+  // copied in a range at a time, and frames that are copied out are
+  // computed into a small buffer and copied from there. A soup's frames
+  // go through ranges when copied out; 16- and 8-bit and signed indices,
+  // which the core widens on every call, take one call.
+  const parts = kind === 1;
+  const chunk = parts || (kind === 0 && into === null) ? Math.min(t, CHUNK) : t;
+  const specs = [
+    { what: 'positions', bytes: positions.byteLength, input: positions },
+    { what: 'uvs', bytes: uvs.byteLength, input: uvs },
+    parts ? { what: 'the indices (a range)', bytes: 12 * chunk } : { what: 'indices', bytes: ix ? ix.byteLength : 0, input: ix },
+  ];
+  if (into === null) specs.push({ what: 'the frames (36 bytes per triangle)', bytes: 36 * chunk }, { what: 'the status', bytes: chunk });
+  // (Indices that are a view of this module's memory would be detached by the allocations.)
+  const ixs = parts && ix.buffer === core().memory.buffer ? ix.slice() : ix;
   clock('validate');
-  return withBuffers(fn, [...meshSpecs(positions, uvs, ix), { what: 'the frames (36 bytes per triangle)', bytes: 36 * t }, { what: 'the status', bytes: t }], ([pp, pu, pi, po, ps]) => {
+  return withBuffers(fn, specs, ([pp, pu, pi, po, ps]) => {
+    const frames = into === null ? (res.frames ?? new Float32Array(9 * t)) : null;
+    const status = into === null ? (res.status ?? new Uint8Array(t)) : null;
     clock('copyIn');
-    const rc = W.ts_frames(pp, pu, v, pi, ix ? ix.length : 0, kind, o.ruleCode, o.ruleK, o.depth, o.modeCode, po, ps);
-    if (rc !== 0) throw new RangeError(`${fn}: ${wasmError()}`);
-    clock('core');
-    const buf = W.memory.buffer;
-    const frames = copyOut(new Float32Array(buf, po, 9 * t), res.frames);
-    const status = copyOut(new Uint8Array(buf, ps, t), res.status);
-    clock('copyOut');
-    return { frames, status, triangles: t };
+    const rule = [o.ruleCode, o.ruleK, o.depth, o.modeCode];
+    // Where range [first, first + n) goes: the into buffer's place for it, else the chunk buffer.
+    const dst = (first) => (into !== null ? [b.pf + 36 * first, b.ps + first] : [po, ps]);
+    let call;
+    if (parts) {
+      call = (first, n) => {
+        new Uint32Array(W.memory.buffer, pi, 3 * n).set(ixs.subarray(3 * first, 3 * (first + n)));
+        clock('copyIn');
+        return W.ts_frames_part(pp, pu, v, pi, n, ...rule, first, ...dst(first));
+      };
+    } else if (chunk < t) {
+      call = (first, n) => W.ts_frames_range(pp, pu, v, pi, ix ? ix.length : 0, kind, ...rule, first, n, ...dst(first));
+    } else {
+      call = () => W.ts_frames(pp, pu, v, pi, ix ? ix.length : 0, kind, ...rule, ...dst(0));
+    }
+    framesByChunks(W, fn, wasmError, call, t, chunk, po, ps, frames, status, clock);
+    return into !== null ? { frames: into.frames, status: into.status, triangles: t } : { frames, status, triangles: t };
   });
 }
 
