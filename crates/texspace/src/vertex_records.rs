@@ -14,7 +14,7 @@ use crate::adjacency::Classes;
 use crate::batch::{self, corner_indices, BatchError, BatchOptions, MeshView, Stores, Summary};
 use crate::frame::Status;
 use crate::scalar::Real;
-use crate::vertex_reduce::{cross, dot, scale, sub, zero, Source, DEGENERATE};
+use crate::vertex_reduce::{cross, dot, fit, scale, sub, zero, Source, DEGENERATE};
 
 /// Where each quantity sits in a record's (and a fan's sums') packed
 /// values: `[1, ∂p/∂s, ∂p/∂t, n̂, b/a, 0]`. Adding `w·values` to the sums
@@ -124,8 +124,6 @@ pub(crate) struct Chunk<S> {
     sb: Vec<Status>,
     /// Corner positions, `pos[corner][axis][triangle]`.
     pos: [[Vec<S>; 3]; 3],
-    /// Where this chunk's frames are (`mb`, or the caller's).
-    from: usize,
     n: [Vec<S>; 3],
     ba: Vec<S>,
     /// The packed values of each record ([`Tri::v`]).
@@ -158,13 +156,6 @@ impl<S: Real> Rows<'_, S> {
     }
 }
 
-/// `v[..n]`, resized (the contents are overwritten by the caller).
-fn size<T: Clone + Default>(v: &mut Vec<T>, n: usize) {
-    if v.len() != n {
-        v.resize(n, T::default());
-    }
-}
-
 impl<S: Real> Chunk<S> {
     /// The records and sign groups of triangles `t0 .. t0 + n` (`n ≤ CHUNK`)
     /// of `mesh`, and the kernel's summary of them.
@@ -172,30 +163,25 @@ impl<S: Real> Chunk<S> {
         let nv = mesh.positions.len();
         let mut sum = Summary::default();
         let ss: &[Status] = match src {
-            Source::Frames(_, s) => {
-                self.from = t0;
-                &s[t0..t0 + n]
-            }
+            Source::Frames(_, s) => &s[t0..t0 + n],
             Source::Compute(opts) => {
-                size(&mut self.mb, n);
-                size(&mut self.sb, n);
+                fit(&mut self.mb, n, [[zero(); 3]; 3]);
+                fit(&mut self.sb, n, Status::OK);
                 let one = BatchOptions { threads: Some(1), stores: Stores::Cached, ..**opts };
                 sum = batch::frames_range(mesh, &one, t0, &mut self.mb[..n], &mut self.sb[..n])?;
                 &self.sb[..n]
             }
         };
         for plane in self.pos.iter_mut().flatten().chain(self.n.iter_mut()).chain(self.angle.iter_mut()) {
-            size(plane, n);
+            fit(plane, n, zero());
         }
-        size(&mut self.ba, n);
-        if self.vals.len() != n {
-            self.vals.resize(n, [zero(); PACKED]);
-        }
+        fit(&mut self.ba, n, zero());
+        fit(&mut self.vals, n, [zero(); PACKED]);
         for plane in &mut self.q {
-            size(plane, n);
+            fit(plane, n, 0);
         }
-        size(&mut self.keys, n);
-        size(&mut self.groups, n);
+        fit(&mut self.keys, n, [0; 3]);
+        fit(&mut self.groups, n, 0);
         // Gather (per triangle): positions into planes, keys, sign group.
         {
             let [p0, p1, p2] = &mut self.pos;

@@ -165,7 +165,7 @@ impl<S: Real> States<S> {
 
 /// `v[..n]`, every element `x` beyond the old length (the rest is
 /// overwritten by the caller): no second pass over reused memory.
-fn fit<T: Clone>(v: &mut Vec<T>, n: usize, x: T) {
+pub(crate) fn fit<T: Clone>(v: &mut Vec<T>, n: usize, x: T) {
     v.truncate(n);
     v.resize(n, x);
 }
