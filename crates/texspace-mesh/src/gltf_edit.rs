@@ -57,28 +57,26 @@ impl Elements<'_> {
         let mut data = vec![0u8; source.len() * stride];
         if let Some((bytes, from)) = self.base {
             // The common element sizes as constants: a move, not a call.
+            let d = &mut data;
             match self.esize {
-                4 => gather_n::<4>(&mut data, bytes, from, stride, source),
-                8 => gather_n::<8>(&mut data, bytes, from, stride, source),
-                12 => gather_n::<12>(&mut data, bytes, from, stride, source),
-                16 => gather_n::<16>(&mut data, bytes, from, stride, source),
-                e => {
-                    for (d, &s) in data.chunks_exact_mut(stride).zip(source) {
-                        let o = s as usize * from;
-                        d[..e].copy_from_slice(&bytes[o..o + e]);
-                    }
-                }
+                4 => gather_sized(d, bytes, from, stride, source, 4),
+                8 => gather_sized(d, bytes, from, stride, source, 8),
+                12 => gather_sized(d, bytes, from, stride, source, 12),
+                16 => gather_sized(d, bytes, from, stride, source, 16),
+                e => gather_sized(d, bytes, from, stride, source, e),
             }
         }
         data
     }
 }
 
-/// [`Elements::gather`] for elements of `E` bytes.
-fn gather_n<const E: usize>(data: &mut [u8], bytes: &[u8], from: usize, stride: usize, source: &[u32]) {
+/// [`Elements::gather`] for elements of `esize` bytes (inlined, so that a
+/// literal size makes each copy a move).
+#[inline(always)]
+fn gather_sized(data: &mut [u8], bytes: &[u8], from: usize, stride: usize, source: &[u32], esize: usize) {
     for (d, &s) in data.chunks_exact_mut(stride).zip(source) {
         let o = s as usize * from;
-        d[..E].copy_from_slice(&bytes[o..o + E]);
+        d[..esize].copy_from_slice(&bytes[o..o + esize]);
     }
 }
 
