@@ -41,31 +41,33 @@ const GROUP0: u8 = 2;
 const GROUP1: u8 = 4;
 /// Left to the exact path.
 pub(crate) const COMPLEX: u8 = 8;
-/// An unused end slot, or a path's end after the path closed (no key is
-/// this large: keys are vertex numbers of a slice).
-const NO_END: u32 = u32::MAX;
-/// End slots: two per path.
-const SLOTS: usize = 2 * CHAINS;
+/// A path's end after the path closed.
+const CLOSED: u32 = u32::MAX;
 /// `0.04·127²`: rounded normals whose dot product reaches this are less
 /// than 90° apart (the rounding moves the dot product by less than 0.03).
 const JOINABLE_Q: i32 = 645;
+
+/// One end of a link path: the key there and the rounded unit normal of
+/// the triangle the path ends with.
+#[derive(Clone, Copy, Default)]
+struct End {
+    key: u32,
+    q: [i8; 3],
+}
 
 /// The running state of one pooling key.
 #[derive(Clone, Copy)]
 pub(crate) struct KeyState<S> {
     pub acc: Acc<S>,
-    /// The keys at the two ends of each link path followed (path `p` at
-    /// slots `2p`, `2p + 1`; [`NO_END`] where unused or closed).
-    ends: [u32; SLOTS],
-    /// The rounded normal of the triangle each end's path ends with.
-    end_q: [[i8; 3]; SLOTS],
+    /// The two ends of each link path followed (keys [`CLOSED`] once closed).
+    ends: [[End; 2]; CHAINS],
     paths: u8,
     pub flags: u8,
 }
 
 impl<S: Real> Default for KeyState<S> {
     fn default() -> Self {
-        KeyState { acc: Acc::default(), ends: [NO_END; SLOTS], end_q: [[0; 3]; SLOTS], paths: 0, flags: 0 }
+        KeyState { acc: Acc::default(), ends: Default::default(), paths: 0, flags: 0 }
     }
 }
 
@@ -73,12 +75,6 @@ impl<S: Real> Default for KeyState<S> {
 #[inline(always)]
 fn joinable(a: [i8; 3], b: [i8; 3]) -> bool {
     a[0] as i32 * b[0] as i32 + a[1] as i32 * b[1] as i32 + a[2] as i32 * b[2] as i32 >= JOINABLE_Q
-}
-
-/// The first of the first `used` slots holding key `x`, if any.
-#[inline(always)]
-fn find(ends: &[u32; SLOTS], used: usize, x: u32) -> Option<usize> {
-    ends[..used].iter().position(|&e| e == x)
 }
 
 impl<S: Real> KeyState<S> {
@@ -107,50 +103,39 @@ impl<S: Real> KeyState<S> {
     #[inline(always)]
     fn link(&mut self, a: u32, b: u32, q: [i8; 3]) -> bool {
         let n = self.paths as usize;
-        match (find(&self.ends, 2 * n, a), find(&self.ends, 2 * n, b)) {
+        let find = |x: u32, ends: &[[End; 2]; CHAINS]| (0..2 * n).find(|&i| ends[i / 2][i % 2].key == x);
+        match (find(a, &self.ends), find(b, &self.ends)) {
             (None, None) => {
                 if n == CHAINS {
                     return false;
                 }
-                self.ends[2 * n] = a;
-                self.ends[2 * n + 1] = b;
-                self.end_q[2 * n] = q;
-                self.end_q[2 * n + 1] = q;
+                self.ends[n] = [End { key: a, q }, End { key: b, q }];
                 self.paths += 1;
             }
             (Some(i), None) | (None, Some(i)) => {
-                if !joinable(q, self.end_q[i]) {
+                let e = &mut self.ends[i / 2][i % 2];
+                if !joinable(q, e.q) {
                     return false;
                 }
-                self.ends[i] = if self.ends[i] == a { b } else { a };
-                self.end_q[i] = q;
+                *e = End { key: if e.key == a { b } else { a }, q };
             }
             (Some(i), Some(j)) if i / 2 == j / 2 => {
-                if !joinable(q, self.end_q[i]) && !joinable(q, self.end_q[j]) {
+                let p = &mut self.ends[i / 2];
+                if !joinable(q, p[0].q) && !joinable(q, p[1].q) {
                     return false;
                 }
-                // Closed: the path still counts, its ends match nothing.
-                self.ends[i] = NO_END;
-                self.ends[j] = NO_END;
+                *p = [End { key: CLOSED, q }; 2];
             }
             (Some(i), Some(j)) => {
-                if !joinable(q, self.end_q[i]) || !joinable(q, self.end_q[j]) {
+                let (ei, ej) = (self.ends[i / 2][i % 2], self.ends[j / 2][j % 2]);
+                if !joinable(q, ei.q) || !joinable(q, ej.q) {
                     return false;
                 }
-                // Join: the far end of each path make one path at the lower
-                // slot pair; the last path moves into the other.
-                let (fi, fj) = (i ^ 1, j ^ 1);
-                let joined = ([self.ends[fi], self.ends[fj]], [self.end_q[fi], self.end_q[fj]]);
+                // Join: the far end of each path.
+                let joined = [self.ends[i / 2][1 - i % 2], self.ends[j / 2][1 - j % 2]];
                 let (lo, hi) = ((i / 2).min(j / 2), (i / 2).max(j / 2));
-                let last = n - 1;
-                (self.ends[2 * lo], self.ends[2 * lo + 1]) = (joined.0[0], joined.0[1]);
-                (self.end_q[2 * lo], self.end_q[2 * lo + 1]) = (joined.1[0], joined.1[1]);
-                if hi != last {
-                    (self.ends[2 * hi], self.ends[2 * hi + 1]) = (self.ends[2 * last], self.ends[2 * last + 1]);
-                    (self.end_q[2 * hi], self.end_q[2 * hi + 1]) = (self.end_q[2 * last], self.end_q[2 * last + 1]);
-                }
-                self.ends[2 * last] = NO_END;
-                self.ends[2 * last + 1] = NO_END;
+                self.ends[lo] = joined;
+                self.ends[hi] = self.ends[n - 1];
                 self.paths -= 1;
             }
         }
