@@ -32,9 +32,12 @@
 
 // `unsafe` is confined to `simd` (the AVX2 intrinsics, chosen at run time),
 // to one pointer of the per-vertex driver (`vertex_reduce::States`: each
-// thread writes only the key states its part owns) and to the call of the
-// per-vertex records' AVX2 instance (`vertex_records::reduce`, after the
-// CPU is checked).
+// thread writes only the key states its part owns), to the driver's key
+// states, which stay uninitialised until a key's first corner writes one
+// whole (`vertex_fast::add`, and the read in `vertex_reduce::write_vertices`,
+// both behind the key's `SEEN` flag), and to the call of the per-vertex
+// records' AVX2 instance (`vertex_records::reduce`, after the CPU is
+// checked).
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 

@@ -65,6 +65,13 @@ impl<S: Real> Acc<S> {
         }
     }
 
+    /// The sums of one corner of weight `w`, as [`Acc::add`] forms them
+    /// from zero (`0 + w·x`, which keeps the sign of a zero as the add does).
+    #[inline(always)]
+    pub fn first(tr: &Tri<S>, w: S) -> Acc<S> {
+        Acc { s: tr.v.map(|x| zero::<S>() + w * x) }
+    }
+
     /// The fan's means: `∂p/∂s`, `∂p/∂t` and `b/a` divided by the angle sum,
     /// the normal normalised (failing that, that of `∂p/∂s × ∂p/∂t`, then `+z`).
     #[inline]

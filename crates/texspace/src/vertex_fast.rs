@@ -28,19 +28,26 @@
 //!   order (strips, rows, fans) meet this in practice.
 
 use crate::scalar::Real;
+use core::mem::MaybeUninit;
 use crate::vertex_fans::Acc;
 use crate::vertex_records::Tri;
 use crate::vertex_reduce::DEGENERATE;
 
 /// Open paths followed per key.
 pub(crate) const CHAINS: usize = 3;
-/// A corner was added.
+// A key's flags, one byte per key kept apart from its running state, so
+// that a call needs no pass over the states (a state is written whole at
+// its key's first corner) and stage 2 reads one byte per key.
+/// A corner was added (the state holds this call's sums).
 pub(crate) const SEEN: u8 = 1;
 /// Sign groups seen (bit `1 << group`, shifted by one).
 const GROUP0: u8 = 2;
 const GROUP1: u8 = 4;
 /// Left to the exact path.
 pub(crate) const COMPLEX: u8 = 8;
+/// The number of open paths, in bits 4 and 5.
+const PATHS_SHIFT: u32 = 4;
+const PATHS_MASK: u8 = 3 << PATHS_SHIFT;
 /// A path's end after the path closed.
 const CLOSED: u32 = u32::MAX;
 /// `0.04·127²`: rounded normals whose dot product reaches this are less
@@ -55,20 +62,17 @@ struct End {
     q: [i8; 3],
 }
 
-/// The running state of one pooling key.
+/// The running state of one pooling key (its flags, [`SEEN`] and the
+/// rest, are a byte of their own). The driver keeps the states
+/// uninitialised until a key's first corner writes its state whole
+/// ([`add`]): a fresh buffer is never written twice, a reused one never
+/// reset.
 #[derive(Clone, Copy)]
 pub(crate) struct KeyState<S> {
     pub acc: Acc<S>,
-    /// The two ends of each link path followed (keys [`CLOSED`] once closed).
+    /// The two ends of each open link path (keys [`CLOSED`] once closed);
+    /// the flags count the paths.
     ends: [[End; 2]; CHAINS],
-    paths: u8,
-    pub flags: u8,
-}
-
-impl<S: Real> Default for KeyState<S> {
-    fn default() -> Self {
-        KeyState { acc: Acc::default(), ends: Default::default(), paths: 0, flags: 0 }
-    }
 }
 
 /// Whether two rounded normals are certainly less than 90° apart.
@@ -77,40 +81,55 @@ fn joinable(a: [i8; 3], b: [i8; 3]) -> bool {
     a[0] as i32 * b[0] as i32 + a[1] as i32 * b[1] as i32 + a[2] as i32 * b[2] as i32 >= JOINABLE_Q
 }
 
-impl<S: Real> KeyState<S> {
-    /// Add the corner at position `pos` of a triangle (its record and sign
-    /// group), whose key is `key`.
-    #[inline(always)]
-    pub fn add(&mut self, tr: &Tri<S>, group: u8, pos: usize, key: u32) {
-        if self.flags & COMPLEX != 0 {
-            return;
-        }
-        if group == DEGENERATE {
-            self.flags |= COMPLEX;
-            return;
-        }
-        let (a, b) = (tr.keys[(pos + 1) % 3], tr.keys[(pos + 2) % 3]);
-        if a == key || b == key || a == b || !self.link(a, b, tr.q) {
-            self.flags |= COMPLEX;
-            return;
-        }
-        self.flags |= SEEN | (GROUP0 << group);
-        self.acc.add(tr, tr.angle[pos]);
+/// Add the corner at position `pos` of a triangle (its record and sign
+/// group) to the state of its key `key`, whose flags are `fl`. The key's
+/// first corner writes the state whole; the state is read only once the
+/// flags say [`SEEN`], which they do only after that write.
+#[inline(always)]
+pub(crate) fn add<S: Real>(slot: &mut MaybeUninit<KeyState<S>>, fl: &mut u8, tr: &Tri<S>, group: u8, pos: usize, key: u32) {
+    let f = *fl;
+    if f & COMPLEX != 0 {
+        return;
     }
+    let (a, b) = (tr.keys[(pos + 1) % 3], tr.keys[(pos + 2) % 3]);
+    if group == DEGENERATE || a == key || b == key || a == b {
+        *fl = f | COMPLEX;
+        return;
+    }
+    let q = tr.q;
+    if f & SEEN == 0 {
+        let end = End::default();
+        slot.write(KeyState { acc: Acc::first(tr, tr.angle[pos]), ends: [[End { key: a, q }, End { key: b, q }], [end; 2], [end; 2]] });
+        *fl = SEEN | (GROUP0 << group) | (1 << PATHS_SHIFT);
+        return;
+    }
+    // SAFETY: the flags say SEEN, which is set only just above, after the
+    // state was written whole.
+    #[allow(unsafe_code)]
+    let st = unsafe { slot.assume_init_mut() };
+    let mut n = ((f & PATHS_MASK) >> PATHS_SHIFT) as usize;
+    if !st.link(a, b, q, &mut n) {
+        *fl = f | COMPLEX;
+        return;
+    }
+    *fl = (f & !PATHS_MASK) | (GROUP0 << group) | ((n as u8) << PATHS_SHIFT);
+    st.acc.add(tr, tr.angle[pos]);
+}
 
-    /// Follow the link edge `{a, b}` of a triangle with rounded normal `q`;
-    /// false when the paths cannot prove the corners one fan.
+impl<S: Real> KeyState<S> {
+    /// Follow the link edge `{a, b}` of a triangle with rounded normal `q`,
+    /// `n` paths open; false when the paths cannot prove the corners one fan.
     #[inline(always)]
-    fn link(&mut self, a: u32, b: u32, q: [i8; 3]) -> bool {
-        let n = self.paths as usize;
-        let find = |x: u32, ends: &[[End; 2]; CHAINS]| (0..2 * n).find(|&i| ends[i / 2][i % 2].key == x);
+    fn link(&mut self, a: u32, b: u32, q: [i8; 3], n: &mut usize) -> bool {
+        let m = *n;
+        let find = |x: u32, ends: &[[End; 2]; CHAINS]| (0..2 * m).find(|&i| ends[i / 2][i % 2].key == x);
         match (find(a, &self.ends), find(b, &self.ends)) {
             (None, None) => {
-                if n == CHAINS {
+                if m == CHAINS {
                     return false;
                 }
-                self.ends[n] = [End { key: a, q }, End { key: b, q }];
-                self.paths += 1;
+                self.ends[m] = [End { key: a, q }, End { key: b, q }];
+                *n += 1;
             }
             (Some(i), None) | (None, Some(i)) => {
                 let e = &mut self.ends[i / 2][i % 2];
@@ -135,24 +154,27 @@ impl<S: Real> KeyState<S> {
                 let joined = [self.ends[i / 2][1 - i % 2], self.ends[j / 2][1 - j % 2]];
                 let (lo, hi) = ((i / 2).min(j / 2), (i / 2).max(j / 2));
                 self.ends[lo] = joined;
-                self.ends[hi] = self.ends[n - 1];
-                self.paths -= 1;
+                self.ends[hi] = self.ends[m - 1];
+                *n -= 1;
             }
         }
         true
     }
+}
 
-    /// After every corner: mark the key [`COMPLEX`] unless its corners are
-    /// proven to form one fan. Returns whether it is complex.
-    pub fn settle(&mut self) -> bool {
-        if self.flags & SEEN != 0 && (self.flags & (GROUP0 | GROUP1) == GROUP0 | GROUP1 || self.paths != 1) {
-            self.flags |= COMPLEX;
-        }
-        self.flags & COMPLEX != 0
+/// After every corner: mark a key with flags `fl` [`COMPLEX`] unless its
+/// corners are proven to form one fan. Returns whether it is complex.
+#[inline(always)]
+pub(crate) fn settle(fl: &mut u8) -> bool {
+    let f = *fl;
+    if f & SEEN != 0 && (f & (GROUP0 | GROUP1) == GROUP0 | GROUP1 || f & PATHS_MASK != 1 << PATHS_SHIFT) {
+        *fl = f | COMPLEX;
     }
+    *fl & COMPLEX != 0
+}
 
-    /// The sign group of a settled one-fan key.
-    pub fn group(&self) -> u8 {
-        (self.flags & GROUP1 != 0) as u8
-    }
+/// The sign group of a settled one-fan key with flags `fl`.
+#[inline(always)]
+pub(crate) fn group(fl: u8) -> u8 {
+    (fl & GROUP1 != 0) as u8
 }

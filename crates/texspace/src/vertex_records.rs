@@ -260,6 +260,19 @@ unsafe fn reduce_avx2<S: Real>(ms: &[[[S; 3]; 3]], pos: &[[Vec<S>; 3]; 3], n_out
     reduce_lanes(ms, pos, n_out, ba, ang, q, n)
 }
 
+/// A unit normal's component `x` rounded for the fast path's hard-edge
+/// test: `x·127` (exact in f64 for an f32 `x`) truncated towards zero, as
+/// `as i32 as i8` gives it for `|x·127| ≤ 128` (a unit vector's components,
+/// and zero); anything else (NaN, infinities) gives 0. The truncated value
+/// is read off the bits of `y + 1.5·2⁵²`, which keeps the loop on vector
+/// lanes (a saturating float-to-int conversion does not).
+#[inline(always)]
+fn round_q<S: Real>(x: S) -> i8 {
+    let y = x.to_f64() * 127.0;
+    let y = if y.abs() <= 128.0 { y.trunc() } else { 0.0 };
+    (y + 6_755_399_441_055_744.0).to_bits() as i32 as i8
+}
+
 /// The loops of [`reduce`], each plane sliced to `n` first (no bounds
 /// checks: the loops run on vector lanes).
 #[inline(always)]
@@ -270,7 +283,6 @@ fn reduce_lanes<S: Real>(ms: &[[[S; 3]; 3]], pos: &[[Vec<S>; 3]; 3], n_out: &mut
     let (nx, ny, nz) = (&mut nx[..n], &mut ny[..n], &mut nz[..n]);
     let [qx, qy, qz] = q;
     let (qx, qy, qz) = (&mut qx[..n], &mut qy[..n], &mut qz[..n]);
-    let round = |x: S| (x.to_f64() * 127.0) as i32 as i8;
     for i in 0..n {
         let m2 = ms[i][2];
         // |(b/a)·n̂| = b/a, and n̂ (as `unit` gives it).
@@ -278,7 +290,7 @@ fn reduce_lanes<S: Real>(ms: &[[[S; 3]; 3]], pos: &[[Vec<S>; 3]; 3], n_out: &mut
         let u = if b > S::from_f64(1e-300) && b.to_f64().is_finite() { scale(m2, S::from_f64(1.0) / b) } else { [zero(); 3] };
         ba[i] = b;
         (nx[i], ny[i], nz[i]) = (u[0], u[1], u[2]);
-        (qx[i], qy[i], qz[i]) = (round(u[0]), round(u[1]), round(u[2]));
+        (qx[i], qy[i], qz[i]) = (round_q(u[0]), round_q(u[1]), round_q(u[2]));
     }
     let pl = |k: usize, a: usize| &pos[k][a][..n];
     let (ax, ay, az) = (pl(0, 0), pl(0, 1), pl(0, 2));
@@ -291,5 +303,35 @@ fn reduce_lanes<S: Real>(ms: &[[[S; 3]; 3]], pos: &[[Vec<S>; 3]; 3], n_out: &mut
         w0[i] = angle(sub(b, a), sub(c, a));
         w1[i] = angle(sub(c, b), sub(a, b));
         w2[i] = angle(sub(a, c), sub(b, c));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::round_q;
+
+    /// The lane-friendly rounding is `as i32 as i8` wherever a unit
+    /// vector's component can be, and 0 for what is not a number.
+    #[test]
+    fn round_q_is_the_truncating_conversion() {
+        // |x·127| ≤ 128.
+        let mut x = -1.0078f32;
+        while x <= 1.0078 {
+            for y in [x, x.next_up(), x.next_down(), -x] {
+                assert_eq!(round_q(y), (y as f64 * 127.0) as i32 as i8, "{y}");
+                assert_eq!(round_q(y as f64), (y as f64 * 127.0) as i32 as i8, "{y}");
+            }
+            x += 1.0 / 4096.0;
+        }
+        for k in -127i32..=127 {
+            // Right at and beside each multiple of 1/127.
+            let x = k as f32 / 127.0;
+            for y in [x, x.next_up(), x.next_down()] {
+                assert_eq!(round_q(y), (y as f64 * 127.0) as i32 as i8, "{y}");
+            }
+        }
+        for y in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 5.0, -5.0] {
+            assert_eq!(round_q(y), 0, "{y}");
+        }
     }
 }

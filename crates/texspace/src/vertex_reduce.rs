@@ -59,8 +59,9 @@ use crate::par;
 use crate::scalar::Real;
 use crate::vertex::{VertexFrames, VertexStatus};
 use crate::vertex_fans::{Entry, FanOut, Gather, KeysOut};
-use crate::vertex_fast::{KeyState, COMPLEX, SEEN};
+use crate::vertex_fast::{self as fast, KeyState, COMPLEX, SEEN};
 use crate::vertex_records::{Chunk, Tri};
+use core::mem::MaybeUninit;
 use core::sync::atomic::{AtomicU32, AtomicU8, AtomicUsize, Ordering::Relaxed};
 
 /// Where the per-triangle frames come from.
@@ -92,7 +93,12 @@ const MAX_PARTS: usize = 64;
 /// ([`crate::vertex::vertex_frames_into`]): with one kept and the output
 /// reused, repeated calls on meshes of similar size allocate nothing.
 pub struct VertexScratch<S> {
-    state: Vec<KeyState<S>>,
+    /// Per key: its running state, written at the key's first corner and
+    /// read only once its flags say [`SEEN`] (never reset or initialised
+    /// beforehand).
+    state: Vec<MaybeUninit<KeyState<S>>>,
+    /// Per key: the fast path's flags ([`crate::vertex_fast`]).
+    flags: Vec<u8>,
     /// Per key: [`NO_CORNERS`], [`ONE_FAN`] or [`EXACT`].
     class: Vec<u8>,
     own: Vec<AtomicU8>,
@@ -102,7 +108,7 @@ pub struct VertexScratch<S> {
 
 impl<S> Default for VertexScratch<S> {
     fn default() -> Self {
-        VertexScratch { state: Vec::new(), class: Vec::new(), own: Vec::new(), refd: Vec::new(), base: Vec::new() }
+        VertexScratch { state: Vec::new(), flags: Vec::new(), class: Vec::new(), own: Vec::new(), refd: Vec::new(), base: Vec::new() }
     }
 }
 
@@ -141,10 +147,10 @@ pub(crate) fn unit<S: Real>(v: [S; 3]) -> Option<[S; 3]> {
     }
 }
 
-/// The key states, written by several parts at once, each only at the keys
-/// it owns.
+/// The key states and their flags, written by several parts at once, each
+/// only at the keys it owns.
 #[derive(Clone, Copy)]
-struct States<S>(*mut KeyState<S>);
+struct States<S>(*mut MaybeUninit<KeyState<S>>, *mut u8);
 // SAFETY: the pointer is only dereferenced through `at`, whose callers
 // guarantee that no two threads reach the same key (see `at`).
 #[allow(unsafe_code)]
@@ -158,8 +164,8 @@ impl<S: Real> States<S> {
     /// thread uses key `k` (each key is owned by one part).
     #[inline(always)]
     #[allow(unsafe_code)]
-    unsafe fn at<'a>(self, k: u32) -> &'a mut KeyState<S> {
-        &mut *self.0.add(k as usize)
+    unsafe fn at<'a>(self, k: u32) -> (&'a mut MaybeUninit<KeyState<S>>, &'a mut u8) {
+        (&mut *self.0.add(k as usize), &mut *self.1.add(k as usize))
     }
 }
 
@@ -245,8 +251,8 @@ fn part<S: Real>(mesh: &MeshView<S>, src: &Source<S>, cls: &Classes, first: usiz
                         // SAFETY: this part owns `key` (or is the only part):
                         // no other thread touches its state during this stage.
                         #[allow(unsafe_code)]
-                        let st = unsafe { states.at(key) };
-                        st.add(&tr, g, $k, key);
+                        let (st, fl) = unsafe { states.at(key) };
+                        fast::add(st, fl, &tr, g, $k, key);
                     } else {
                         shared.push((tr, g, $k));
                     }
@@ -321,9 +327,15 @@ fn run_here<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>, out: &m
         }
     }
     let own = (parts > 1).then_some(&scratch.own[..]);
+    // The states are neither reset nor initialised: a key's first corner
+    // writes its state whole. Only the flags start afresh.
     let state = &mut scratch.state;
-    state.clear();
-    state.resize_with(nv, KeyState::default);
+    if state.len() < nv {
+        state.resize_with(nv, MaybeUninit::uninit);
+    }
+    let flags = &mut scratch.flags;
+    flags.clear();
+    flags.resize(nv, 0);
     let refd = &mut scratch.refd;
     if welded {
         refd.truncate(nv);
@@ -331,7 +343,7 @@ fn run_here<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>, out: &m
         refd.resize_with(nv, || AtomicU8::new(0));
     }
     let refd = welded.then_some(&refd[..]);
-    let states = States(state.as_mut_ptr());
+    let states = States(state.as_mut_ptr(), flags.as_mut_ptr());
     let results = par::map(parts, |p| part(mesh, src, cls, bounds[p], bounds[p + 1], p as u8, own, states, refd));
     let mut summary = Summary::default();
     let mut shared = Vec::with_capacity(parts);
@@ -343,18 +355,18 @@ fn run_here<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>, out: &m
     // The corners of shared keys, part after part: slot order.
     for (tr, g, k) in shared.into_iter().flatten() {
         let key = tr.keys[k as usize];
-        state[key as usize].add(&tr, g, k as usize, key);
+        fast::add(&mut state[key as usize], &mut flags[key as usize], &tr, g, k as usize, key);
     }
     // Stage 2: what each key is.
-    let complex = classify(&mut scratch.state, &mut scratch.class, nv, exact_only);
-    let state = &scratch.state[..];
+    let complex = classify(&mut scratch.flags, &mut scratch.class, nv, exact_only);
+    let (state, flags) = (&scratch.state[..], &scratch.flags[..]);
     let class = &scratch.class[..];
     // Stage 3.
     let exact = if complex > 0 { exact(mesh, cls, src, class)? } else { Exact::default() };
     // Stage 4: numbering in input-vertex order, then the vertices.
     number(cls, class, &exact, refd, &mut scratch.base, nv);
     let base = &scratch.base[..];
-    write_vertices(cls, state, class, &exact, base, out, nv);
+    write_vertices(cls, state, flags, class, &exact, base, out, nv);
     // Stage 5: the index list over the output vertices.
     write_indices(mesh, &exact, base, &mut out.indices, t);
     Ok(summary)
@@ -380,7 +392,8 @@ fn number<S: Real>(cls: &Classes, class: &[u8], exact: &Exact<S>, refd: Option<&
 
 /// Stage 4b: the output vertices.
 #[inline(never)]
-fn write_vertices<S: Real>(cls: &Classes, state: &[KeyState<S>], class: &[u8], exact: &Exact<S>, base: &[u32], out: &mut VertexFrames<S>, nv: usize) {
+#[allow(clippy::too_many_arguments)]
+fn write_vertices<S: Real>(cls: &Classes, state: &[MaybeUninit<KeyState<S>>], flags: &[u8], class: &[u8], exact: &Exact<S>, base: &[u32], out: &mut VertexFrames<S>, nv: usize) {
     let is_complex = |v: usize| class[cls.key_of(v) as usize] == EXACT;
     let n_out = base[nv] as usize;
     fit(&mut out.dpds, n_out, [zero(); 3]);
@@ -422,8 +435,12 @@ fn write_vertices<S: Real>(cls: &Classes, state: &[KeyState<S>], class: &[u8], e
                         put(&exact.fans[f as usize], st, v);
                     }
                 } else {
-                    let k = &state[cls.key_of(v) as usize];
-                    put(&k.acc.finish(k.group()), 0, v);
+                    let k = cls.key_of(v) as usize;
+                    // SAFETY: the key is settled as one fan, so its flags say
+                    // SEEN: its first corner wrote its state in this call.
+                    #[allow(unsafe_code)]
+                    let st = unsafe { state[k].assume_init_ref() };
+                    put(&st.acc.finish(fast::group(flags[k])), 0, v);
                 }
             }
         });
@@ -461,11 +478,11 @@ fn write_indices<S: Real>(mesh: &MeshView<S>, exact: &Exact<S>, base: &[u32], in
 /// Stage 2: settle every key state and record what it is in `class`;
 /// returns the number of keys left to the exact path.
 #[inline(never)]
-fn classify<S: Real>(state: &mut [KeyState<S>], class: &mut Vec<u8>, nv: usize, exact_only: bool) -> usize {
+fn classify(flags: &mut [u8], class: &mut Vec<u8>, nv: usize, exact_only: bool) -> usize {
     fit(class, nv, NO_CORNERS);
     let complex = AtomicUsize::new(0);
     let mut items = Vec::with_capacity(nv.div_ceil(VERTICES_PER_ITEM));
-    let (mut sr, mut cr) = (state, &mut class[..]);
+    let (mut sr, mut cr) = (flags, &mut class[..]);
     while !sr.is_empty() {
         let n = VERTICES_PER_ITEM.min(sr.len());
         let (a, b) = sr.split_at_mut(n);
@@ -476,13 +493,13 @@ fn classify<S: Real>(state: &mut [KeyState<S>], class: &mut Vec<u8>, nv: usize, 
     par::each(items, |_, (st, cl)| {
         let mut n = 0;
         for (s, c) in st.iter_mut().zip(cl.iter_mut()) {
-            if exact_only && s.flags != 0 {
-                s.flags |= COMPLEX;
+            if exact_only && *s != 0 {
+                *s |= COMPLEX;
             }
-            *c = if s.settle() {
+            *c = if fast::settle(s) {
                 n += 1;
                 EXACT
-            } else if s.flags & SEEN != 0 {
+            } else if *s & SEEN != 0 {
                 ONE_FAN
             } else {
                 NO_CORNERS
