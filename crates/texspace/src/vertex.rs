@@ -131,6 +131,9 @@ impl fmt::Display for VertexStatus {
     }
 }
 
+/// Vertices per work item of [`VertexFrames::tangents`].
+const TANGENTS_PER_ITEM: usize = 16_384;
+
 /// Which way the second texture coordinate points, for [`VertexFrames::tangents`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum VConvention {
@@ -202,25 +205,30 @@ impl<S: Real> VertexFrames<S> {
             VConvention::Up => 1.0,
             VConvention::Down => -1.0,
         };
-        (0..self.len())
-            .map(|i| {
-                let n =
-                    unit(f3(normals.map_or(self.normal[i], |ns| ns[i]))).unwrap_or([0.0, 0.0, 1.0]);
-                let s = f3(self.dpds[i]);
-                let t = f3(self.dpdt[i]);
-                let gs = |x: [f64; 3]| unit(sub(x, scale(n, dot(x, n))));
-                let xyz = gs(s)
-                    .or_else(|| unit(cross(t, n)))
-                    .or_else(|| gs([1.0, 0.0, 0.0]))
-                    .or_else(|| gs([0.0, 1.0, 0.0]))
-                    .unwrap_or([1.0, 0.0, 0.0]);
-                // The handedness is the vertex's mirror group (the sign of
-                // Δ of the fan it averages), as MikkTSpace's is: never a
-                // guess from averaged vectors, which can contradict it.
-                let w = self.sign[i] as f64 * conv;
-                [xyz[0], xyz[1], xyz[2], w].map(S::from_f64)
-            })
-            .collect()
+        let tangent = |i: usize| {
+            let n = unit(f3(normals.map_or(self.normal[i], |ns| ns[i]))).unwrap_or([0.0, 0.0, 1.0]);
+            let s = f3(self.dpds[i]);
+            let t = f3(self.dpdt[i]);
+            let gs = |x: [f64; 3]| unit(sub(x, scale(n, dot(x, n))));
+            let xyz = gs(s)
+                .or_else(|| unit(cross(t, n)))
+                .or_else(|| gs([1.0, 0.0, 0.0]))
+                .or_else(|| gs([0.0, 1.0, 0.0]))
+                .unwrap_or([1.0, 0.0, 0.0]);
+            // The handedness is the vertex's mirror group (the sign of
+            // Δ of the fan it averages), as MikkTSpace's is: never a
+            // guess from averaged vectors, which can contradict it.
+            let w = self.sign[i] as f64 * conv;
+            [xyz[0], xyz[1], xyz[2], w].map(S::from_f64)
+        };
+        // Each vertex on its own: in parallel, the same for any thread count.
+        let mut out = vec![[S::from_f64(0.0); 4]; self.len()];
+        crate::par::chunks_mut(&mut out, TANGENTS_PER_ITEM, |first, c| {
+            for (k, t) in c.iter_mut().enumerate() {
+                *t = tangent(first + k);
+            }
+        });
+        out
     }
 }
 
