@@ -1,6 +1,6 @@
 //! The in-memory mesh every reader produces and the writer consumes.
 
-use std::collections::HashMap;
+use rayon::prelude::*;
 use std::fmt;
 use std::ops::Range;
 
@@ -265,17 +265,69 @@ impl Mesh {
     }
 }
 
+/// The welded position id of every vertex: vertices with bit-equal
+/// positions (`−0` = `+0`) share one, numbered in order of first
+/// appearance.
+///
+/// The hash table holds vertex numbers only (4 bytes an entry, the key
+/// read back from the positions on a candidate match): a fifth of the
+/// memory of a map from keys, which for a million vertices is the
+/// difference between fitting in cache and not. Large meshes are welded on
+/// every thread: the positions are dealt to one table per thread by a
+/// second hash of the key, each table finds the first vertex of each of its
+/// positions, and the numbering follows; the ids are the same for any
+/// thread count.
 pub(crate) fn weld_ids(positions: &[[f32; 3]]) -> Vec<u32> {
-    let mut map: HashMap<u128, u32, WeldState> = HashMap::with_capacity_and_hasher(positions.len(), WeldState::new());
-    positions
-        .iter()
-        .map(|&p| {
-            let next = map.len() as u32;
-            let [x, y, z] = position_key(p);
-            *map.entry(x as u128 | (y as u128) << 32 | (z as u128) << 64).or_insert(next)
+    use std::hash::BuildHasher;
+    let key = |v: u32| {
+        let [x, y, z] = position_key(positions[v as usize]);
+        x as u128 | (y as u128) << 32 | (z as u128) << 64
+    };
+    let shards = if positions.len() < WELD_IN_PARALLEL { 1 } else { rayon::current_num_threads().clamp(1, 64) };
+    // Which table a position goes to: a hash with other seeds than the tables'.
+    let deal = WeldState::new();
+    let shard_of = |k: u128| if shards == 1 { 0 } else { (deal.hash_one(k) % shards as u64) as usize };
+    // Per table: (vertex, the first vertex with its position) for every
+    // vertex that is not the first of its position.
+    let repeats: Vec<Vec<(u32, u32)>> = (0..shards)
+        .into_par_iter()
+        .map(|s| {
+            let hasher = WeldState::new();
+            let mut table: hashbrown::HashTable<u32> = hashbrown::HashTable::with_capacity(positions.len() / shards + 1024);
+            let mut rep = Vec::new();
+            for v in 0..positions.len() as u32 {
+                let k = key(v);
+                if shard_of(k) != s {
+                    continue;
+                }
+                let first = *table.entry(hasher.hash_one(k), |&u| key(u) == k, |&u| hasher.hash_one(key(u))).or_insert(v).get();
+                if first != v {
+                    rep.push((v, first));
+                }
+            }
+            rep
         })
-        .collect()
+        .collect();
+    let mut first_of: Vec<u32> = (0..positions.len() as u32).collect();
+    for (v, f) in repeats.into_iter().flatten() {
+        first_of[v as usize] = f;
+    }
+    // Ids in order of first appearance (a vertex's first is never after it).
+    let mut next = 0u32;
+    for v in 0..first_of.len() {
+        let f = first_of[v] as usize;
+        first_of[v] = if f == v {
+            next += 1;
+            next - 1
+        } else {
+            first_of[f]
+        };
+    }
+    first_of
 }
+
+/// Vertices from which [`weld_ids`] runs on every thread.
+const WELD_IN_PARALLEL: usize = 1 << 16;
 
 /// The hasher of the position weld: one folded 64×64→128-bit multiply of
 /// the 96-bit key with two seeds (the construction of foldhash and
