@@ -16,6 +16,7 @@ use std::collections::HashMap;
 
 use gltf::accessor::Dimensions;
 use serde_json::{json, Value};
+use rayon::prelude::*;
 
 use crate::error::{Location, MeshError};
 use crate::gltf_doc::{GltfDoc, PrimitiveGeometry};
@@ -71,14 +72,21 @@ impl Elements<'_> {
 }
 
 /// [`Elements::gather`] for elements of `esize` bytes (inlined, so that a
-/// literal size makes each copy a move).
+/// literal size makes each copy a move), in parallel over blocks of
+/// elements.
 #[inline(always)]
 fn gather_sized(data: &mut [u8], bytes: &[u8], from: usize, stride: usize, source: &[u32], esize: usize) {
-    for (d, &s) in data.chunks_exact_mut(stride).zip(source) {
-        let o = s as usize * from;
-        d[..esize].copy_from_slice(&bytes[o..o + esize]);
-    }
+    data.par_chunks_mut(stride * ELEMENTS_PER_TASK).zip(source.par_chunks(ELEMENTS_PER_TASK)).for_each(|(data, source)| {
+        for (d, &s) in data.chunks_exact_mut(stride).zip(source) {
+            let o = s as usize * from;
+            d[..esize].copy_from_slice(&bytes[o..o + esize]);
+        }
+    });
 }
+
+/// Elements (vertices, indices, values) per parallel task of the edit's
+/// bulk copies.
+const ELEMENTS_PER_TASK: usize = 1 << 15;
 
 /// What [`GltfDoc::set_corner_attributes`] did to a primitive.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -472,7 +480,7 @@ impl GltfDoc {
                 if ix.len() != geom.triangles.len() {
                     return Err(invalid(format!("corner index has {} triangles, the primitive {}", ix.len(), geom.triangles.len())));
                 }
-                ix.iter().flatten().map(|&i| i as usize + 1).max().unwrap_or(0)
+                ix.par_chunks(ELEMENTS_PER_TASK).map(|c| c.iter().flatten().map(|&i| i as usize + 1).max().unwrap_or(0)).max().unwrap_or(0)
             }
         };
         let mut sources = Vec::new();
@@ -481,7 +489,7 @@ impl GltfDoc {
                 None => a.values.len() != corners,
                 Some(_) => a.values.len() < needed,
             };
-            if bad_len || a.values.all().iter().any(|x| !x.is_finite()) {
+            if bad_len || a.values.all().par_chunks(4 * ELEMENTS_PER_TASK).any(|c| c.iter().any(|x| !x.is_finite())) {
                 return Err(invalid(format!("attribute {} needs {needed} finite corner values, got {}", a.name, a.values.len())));
             }
             sources.push(CornerValues { values: &a.values, index });
@@ -567,11 +575,11 @@ impl GltfDoc {
             });
             let mut data: Vec<u8> = vec![0; tris.len() * 3 * size];
             let flat = tris.as_flattened();
-            match size {
+            data.par_chunks_mut(size * ELEMENTS_PER_TASK).zip(flat.par_chunks(ELEMENTS_PER_TASK)).for_each(|(data, flat)| match size {
                 4 => data.chunks_exact_mut(4).zip(flat).for_each(|(d, i)| d.copy_from_slice(&i.to_le_bytes())),
                 2 => data.chunks_exact_mut(2).zip(flat).for_each(|(d, &i)| d.copy_from_slice(&(i as u16).to_le_bytes())),
                 _ => data.iter_mut().zip(flat).for_each(|(d, &i)| *d = i as u8),
-            }
+            });
             align4(&mut data);
             let view = self.push_view(data, None, ELEMENT_ARRAY_BUFFER);
             let acc = json!({ "bufferView": view, "componentType": ctype, "count": tris.len() * 3, "type": "SCALAR" });
@@ -586,16 +594,19 @@ impl GltfDoc {
             let nc = a.values.components();
             let mut bytes = vec![0u8; m * nc * 4];
             let default_tangent = [1.0f32, 0.0, 0.0, 1.0];
-            for (v, out) in bytes.chunks_exact_mut(nc * 4).enumerate() {
-                let value: &[f32] = match corner_of.get(v).copied().flatten() {
-                    Some(c) => src.at(c),
-                    None if a.name == "TANGENT" && nc == 4 => &default_tangent,
-                    None => continue,
-                };
-                for (o, x) in out.chunks_exact_mut(4).zip(value) {
-                    o.copy_from_slice(&x.to_le_bytes());
+            let tangent = a.name == "TANGENT" && nc == 4;
+            bytes.par_chunks_mut(nc * 4 * ELEMENTS_PER_TASK).enumerate().for_each(|(b, block)| {
+                for (i, out) in block.chunks_exact_mut(nc * 4).enumerate() {
+                    let value: &[f32] = match corner_of.get(b * ELEMENTS_PER_TASK + i).copied().flatten() {
+                        Some(c) => src.at(c),
+                        None if tangent => &default_tangent,
+                        None => continue,
+                    };
+                    for (o, x) in out.chunks_exact_mut(4).zip(value) {
+                        o.copy_from_slice(&x.to_le_bytes());
+                    }
                 }
-            }
+            });
             let value_of = |v: usize, c: usize| f32::from_le_bytes(bytes[(v * nc + c) * 4..(v * nc + c) * 4 + 4].try_into().expect("4 bytes"));
             let ty = match nc {
                 1 => "SCALAR",
