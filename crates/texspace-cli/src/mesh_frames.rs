@@ -3,6 +3,7 @@
 
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
 use std::io::{IsTerminal, Read};
 use std::path::Path;
 use std::time::Duration;
@@ -131,11 +132,11 @@ pub fn vertex_output(mesh: &Mesh, opts: &BatchOptions) -> Result<VertexOutput> {
     // area-weighted normal is its input vertex's (computed only when needed).
     let smooth = || {
         let s = mesh.area_weighted_normals();
-        vf.remap.iter().map(|i| s[r(i)]).collect::<Vec<_>>()
+        vf.remap.par_iter().map(|i| s[r(i)]).collect::<Vec<_>>()
     };
-    let given: Option<Vec<Option<[f32; 3]>>> = mesh.normals.as_ref().map(|g| vf.remap.iter().map(|i| unit3(g[r(i)])).collect());
+    let given: Option<Vec<Option<[f32; 3]>>> = mesh.normals.as_ref().map(|g| vf.remap.par_iter().map(|i| unit3(g[r(i)])).collect());
     let normals: Vec<[f32; 3]> = match given {
-        Some(g) if g.iter().all(Option::is_some) => g.into_iter().flatten().collect(),
+        Some(g) if g.par_iter().all(Option::is_some) => g.par_iter().map(|n| n.unwrap_or_default()).collect(),
         Some(g) => g.into_iter().zip(smooth()).map(|(n, s)| n.unwrap_or(s)).collect(),
         None => smooth(),
     };

@@ -282,35 +282,43 @@ impl GltfDoc {
         macro_rules! attribute {
             ($sem:expr, $n:literal, $dims:expr, $what:literal) => {
                 match p.get(&$sem) {
-                    None => None,
-                    Some(a) => {
-                        check(&a, $what)?;
-                        Some(read_vecs::<$n, _>(&a, $dims, &self.buffers, file, loc(Some(a.index())), $what)?)
-                    }
+                    None => Ok(None),
+                    Some(a) => check(&a, $what).and_then(|()| read_vecs::<$n, _>(&a, $dims, &self.buffers, file, loc(Some(a.index())), $what).map(Some)),
                 }
             };
         }
-        let positions = attribute!(Semantic::Positions, 3, Dimensions::Vec3, "position").unwrap_or_default();
-        let normals = attribute!(Semantic::Normals, 3, Dimensions::Vec3, "normal");
-        let uvs = attribute!(Semantic::TexCoords(uv_set), 2, Dimensions::Vec2, "texture coordinate").unwrap_or_default();
-        let tangents = attribute!(Semantic::Tangents, 4, Dimensions::Vec4, "tangent");
-        let idx: Vec<u32> = match p.indices() {
-            Some(a) => {
-                let raw = read_indices(&a, &self.buffers, file, loc(Some(a.index())))?;
-                if let Some(&bad) = raw.iter().find(|&&i| i as usize >= n) {
-                    return Err(MeshError::IndexOutOfRange {
-                        file: file.into(),
-                        location: loc(Some(a.index())),
-                        what: "vertex",
-                        index: bad as i64,
-                        count: n,
-                    });
+        // The accessors are independent: read side by side (the first error
+        // in this order is the one reported, whatever the thread count).
+        let triangles = || -> Result<Vec<[u32; 3]>, MeshError> {
+            let idx: Vec<u32> = match p.indices() {
+                Some(a) => {
+                    let raw = read_indices(&a, &self.buffers, file, loc(Some(a.index())))?;
+                    if let Some(&bad) = raw.iter().find(|&&i| i as usize >= n) {
+                        return Err(MeshError::IndexOutOfRange {
+                            file: file.into(),
+                            location: loc(Some(a.index())),
+                            what: "vertex",
+                            index: bad as i64,
+                            count: n,
+                        });
+                    }
+                    raw
                 }
-                raw
-            }
-            None => (0..n as u32).collect(),
+                None => (0..n as u32).collect(),
+            };
+            Ok(triangles_of(p.mode(), &idx))
         };
-        Ok(PrimitiveGeometry { positions, normals, uvs, tangents, triangles: triangles_of(p.mode(), &idx) })
+        let ((positions, normals), ((uvs, tangents), triangles)) = rayon::join(
+            || rayon::join(|| attribute!(Semantic::Positions, 3, Dimensions::Vec3, "position"), || attribute!(Semantic::Normals, 3, Dimensions::Vec3, "normal")),
+            || {
+                rayon::join(
+                    || rayon::join(|| attribute!(Semantic::TexCoords(uv_set), 2, Dimensions::Vec2, "texture coordinate"), || attribute!(Semantic::Tangents, 4, Dimensions::Vec4, "tangent")),
+                    triangles,
+                )
+            },
+        );
+        let (positions, normals, uvs, tangents) = (positions?.unwrap_or_default(), normals?, uvs?.unwrap_or_default(), tangents?);
+        Ok(PrimitiveGeometry { positions, normals, uvs, tangents, triangles: triangles? })
     }
 }
 
