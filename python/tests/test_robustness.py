@@ -229,32 +229,46 @@ def test_ctrl_c_interrupts_a_long_call() -> None:
     duration = time.perf_counter() - start
 
     delay = duration / 5
-    for _attempt in range(4):
-        sent: List[float] = []
-        state: Dict[str, float] = {}
+    # A shell starts a background job (`cmd &`) with SIGINT ignored, and
+    # Python then installs no KeyboardInterrupt handler: install its own for
+    # the test, whatever started it.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        for _attempt in range(8):
+            sent: List[float] = []
+            state: Dict[str, float] = {}
 
-        def interrupt() -> None:
-            sent.append(time.perf_counter())
-            os.kill(os.getpid(), signal.SIGINT)
+            def interrupt() -> None:
+                sent.append(time.perf_counter())
+                os.kill(os.getpid(), signal.SIGINT)
 
-        timer = threading.Timer(delay, interrupt)
-        try:
-            timer.start()
-            texspace.frames(p, c, ix, out=out, threads=1)
-            state["finished"] = time.perf_counter()
-            time.sleep(2 * duration + 1)  # a late interrupt lands here
-        except KeyboardInterrupt:
-            state["caught"] = time.perf_counter()
-        finally:
-            timer.cancel()
-            timer.join()
-        assert sent, "the timer never fired"
-        if "finished" in state and state["finished"] <= sent[0]:
-            delay /= 2  # the call ended before the timer fired (a faster run): try earlier
-            continue
-        assert "finished" not in state, "SIGINT during the call was ignored: the call ran to its end"
-        latency = state["caught"] - sent[0]
-        print(f"uninterrupted call {duration:.3f} s; KeyboardInterrupt {latency * 1000:.1f} ms after SIGINT")
-        assert latency < max(0.2, duration / 5), f"KeyboardInterrupt {latency:.3f} s after SIGINT (the call takes {duration:.3f} s)"
-        return
-    pytest.fail("every call ended before the timer fired")
+            timer = threading.Timer(delay, interrupt)
+            try:
+                timer.start()
+                texspace.frames(p, c, ix, out=out, threads=1)
+                state["finished"] = time.perf_counter()
+                time.sleep(2 * duration + 1)  # a late interrupt lands here
+            except KeyboardInterrupt:
+                state["caught"] = time.perf_counter()
+            finally:
+                timer.cancel()
+                timer.join()
+            assert sent, "the timer never fired"
+            allowed = max(0.2, duration / 5)
+            if "finished" in state and state["finished"] - sent[0] < allowed:
+                # The call ended before the timer fired, or within the allowed
+                # latency after it (a faster run than the timed one: the signal
+                # landed in its last chunks): inconclusive, try earlier.
+                delay /= 2
+                continue
+            assert "finished" not in state, (
+                f"SIGINT during the call was ignored: the call ran on {state['finished'] - sent[0]:.3f} s after it, to its end"
+                f" (allowed {allowed:.3f} s; the call takes {duration:.3f} s)"
+            )
+            latency = state["caught"] - sent[0]
+            print(f"uninterrupted call {duration:.3f} s; KeyboardInterrupt {latency * 1000:.1f} ms after SIGINT")
+            assert latency < allowed, f"KeyboardInterrupt {latency:.3f} s after SIGINT (the call takes {duration:.3f} s)"
+            return
+        pytest.fail("every call ended before the timer fired")
+    finally:
+        signal.signal(signal.SIGINT, previous)
