@@ -173,6 +173,19 @@ pub(crate) fn settle(fl: &mut u8) -> bool {
     *fl & COMPLEX != 0
 }
 
+/// A settled key (flags `fl`) left to the exact path.
+#[inline(always)]
+pub(crate) fn exact(fl: u8) -> bool {
+    fl & COMPLEX != 0
+}
+
+/// A settled key (flags `fl`) whose corners are proven one fan: its
+/// running sums are its result.
+#[inline(always)]
+pub(crate) fn one_fan(fl: u8) -> bool {
+    fl & (SEEN | COMPLEX) == SEEN
+}
+
 /// The sign group of a settled one-fan key with flags `fl`.
 #[inline(always)]
 pub(crate) fn group(fl: u8) -> u8 {

@@ -59,7 +59,7 @@ use crate::par;
 use crate::scalar::Real;
 use crate::vertex::{VertexFrames, VertexStatus};
 use crate::vertex_fans::{Entry, FanOut, Gather, KeysOut};
-use crate::vertex_fast::{self as fast, KeyState, COMPLEX, SEEN};
+use crate::vertex_fast::{self as fast, KeyState, COMPLEX};
 use crate::vertex_records::{Chunk, Tri};
 use core::mem::MaybeUninit;
 use core::sync::atomic::{AtomicU32, AtomicU8, AtomicUsize, Ordering::Relaxed};
@@ -81,11 +81,6 @@ const CORNERS_PER_ITEM: usize = 4096;
 /// Key owner: no part yet; several parts.
 const UNSET: u8 = u8::MAX;
 const SHARED: u8 = u8::MAX - 1;
-/// What stage 2 made of a key: no corners, one fan (the fast path's
-/// result), or left to the exact path.
-const NO_CORNERS: u8 = 0;
-const ONE_FAN: u8 = 1;
-const EXACT: u8 = 2;
 /// At most this many parts (part numbers are bytes below [`SHARED`]).
 const MAX_PARTS: usize = 64;
 
@@ -94,13 +89,13 @@ const MAX_PARTS: usize = 64;
 /// reused, repeated calls on meshes of similar size allocate nothing.
 pub struct VertexScratch<S> {
     /// Per key: its running state, written at the key's first corner and
-    /// read only once its flags say [`SEEN`] (never reset or initialised
+    /// read only once its flags say [`fast::SEEN`] (never reset or initialised
     /// beforehand).
     state: Vec<MaybeUninit<KeyState<S>>>,
-    /// Per key: the fast path's flags ([`crate::vertex_fast`]).
+    /// Per key: the fast path's flags ([`crate::vertex_fast`]); once
+    /// settled by stage 2, also what the key is (no corners, one fan, or
+    /// left to the exact path).
     flags: Vec<u8>,
-    /// Per key: [`NO_CORNERS`], [`ONE_FAN`] or [`EXACT`].
-    class: Vec<u8>,
     own: Vec<AtomicU8>,
     refd: Vec<AtomicU8>,
     base: Vec<u32>,
@@ -108,7 +103,7 @@ pub struct VertexScratch<S> {
 
 impl<S> Default for VertexScratch<S> {
     fn default() -> Self {
-        VertexScratch { state: Vec::new(), flags: Vec::new(), class: Vec::new(), own: Vec::new(), refd: Vec::new(), base: Vec::new() }
+        VertexScratch { state: Vec::new(), flags: Vec::new(), own: Vec::new(), refd: Vec::new(), base: Vec::new() }
     }
 }
 
@@ -358,15 +353,14 @@ fn run_here<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>, out: &m
         fast::add(&mut state[key as usize], &mut flags[key as usize], &tr, g, k as usize, key);
     }
     // Stage 2: what each key is.
-    let complex = classify(&mut scratch.flags, &mut scratch.class, nv, exact_only);
+    let complex = classify(&mut scratch.flags, exact_only);
     let (state, flags) = (&scratch.state[..], &scratch.flags[..]);
-    let class = &scratch.class[..];
     // Stage 3.
-    let exact = if complex > 0 { exact(mesh, cls, src, class)? } else { Exact::default() };
+    let exact = if complex > 0 { exact(mesh, cls, src, flags)? } else { Exact::default() };
     // Stage 4: numbering in input-vertex order, then the vertices.
-    number(cls, class, &exact, refd, &mut scratch.base, nv);
+    number(cls, flags, &exact, refd, &mut scratch.base, nv);
     let base = &scratch.base[..];
-    write_vertices(cls, state, flags, class, &exact, base, out, nv);
+    write_vertices(cls, state, flags, &exact, base, out, nv);
     // Stage 5: the index list over the output vertices.
     write_indices(mesh, &exact, base, &mut out.indices, t);
     Ok(summary)
@@ -374,8 +368,8 @@ fn run_here<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>, out: &m
 
 /// Stage 4a: `base[v]`, the first output vertex of input vertex `v`.
 #[inline(never)]
-fn number<S: Real>(cls: &Classes, class: &[u8], exact: &Exact<S>, refd: Option<&[AtomicU8]>, base: &mut Vec<u32>, nv: usize) {
-    let is_complex = |v: usize| class[cls.key_of(v) as usize] == EXACT;
+fn number<S: Real>(cls: &Classes, flags: &[u8], exact: &Exact<S>, refd: Option<&[AtomicU8]>, base: &mut Vec<u32>, nv: usize) {
+    let is_complex = |v: usize| fast::exact(flags[cls.key_of(v) as usize]);
     fit(base, nv + 1, 0);
     base[0] = 0;
     for v in 0..nv {
@@ -384,7 +378,7 @@ fn number<S: Real>(cls: &Classes, class: &[u8], exact: &Exact<S>, refd: Option<&
         } else if let Some(r) = refd {
             r[v].load(Relaxed) as u32
         } else {
-            (class[v] == ONE_FAN) as u32
+            fast::one_fan(flags[v]) as u32
         };
         base[v + 1] = base[v] + c;
     }
@@ -392,9 +386,8 @@ fn number<S: Real>(cls: &Classes, class: &[u8], exact: &Exact<S>, refd: Option<&
 
 /// Stage 4b: the output vertices.
 #[inline(never)]
-#[allow(clippy::too_many_arguments)]
-fn write_vertices<S: Real>(cls: &Classes, state: &[MaybeUninit<KeyState<S>>], flags: &[u8], class: &[u8], exact: &Exact<S>, base: &[u32], out: &mut VertexFrames<S>, nv: usize) {
-    let is_complex = |v: usize| class[cls.key_of(v) as usize] == EXACT;
+fn write_vertices<S: Real>(cls: &Classes, state: &[MaybeUninit<KeyState<S>>], flags: &[u8], exact: &Exact<S>, base: &[u32], out: &mut VertexFrames<S>, nv: usize) {
+    let is_complex = |v: usize| fast::exact(flags[cls.key_of(v) as usize]);
     let n_out = base[nv] as usize;
     fit(&mut out.dpds, n_out, [zero(); 3]);
     fit(&mut out.dpdt, n_out, [zero(); 3]);
@@ -475,35 +468,19 @@ fn write_indices<S: Real>(mesh: &MeshView<S>, exact: &Exact<S>, base: &[u32], in
     });
 }
 
-/// Stage 2: settle every key state and record what it is in `class`;
-/// returns the number of keys left to the exact path.
+/// Stage 2: settle every key's flags (after which they say what the key
+/// is: [`fast::exact`], [`fast::one_fan`] or neither, no corners); returns
+/// the number of keys left to the exact path.
 #[inline(never)]
-fn classify(flags: &mut [u8], class: &mut Vec<u8>, nv: usize, exact_only: bool) -> usize {
-    fit(class, nv, NO_CORNERS);
+fn classify(flags: &mut [u8], exact_only: bool) -> usize {
     let complex = AtomicUsize::new(0);
-    let mut items = Vec::with_capacity(nv.div_ceil(VERTICES_PER_ITEM));
-    let (mut sr, mut cr) = (flags, &mut class[..]);
-    while !sr.is_empty() {
-        let n = VERTICES_PER_ITEM.min(sr.len());
-        let (a, b) = sr.split_at_mut(n);
-        let (c, d) = cr.split_at_mut(n);
-        items.push((a, c));
-        (sr, cr) = (b, d);
-    }
-    par::each(items, |_, (st, cl)| {
+    par::chunks_mut(flags, VERTICES_PER_ITEM, |_, fl| {
         let mut n = 0;
-        for (s, c) in st.iter_mut().zip(cl.iter_mut()) {
+        for s in fl {
             if exact_only && *s != 0 {
                 *s |= COMPLEX;
             }
-            *c = if fast::settle(s) {
-                n += 1;
-                EXACT
-            } else if *s & SEEN != 0 {
-                ONE_FAN
-            } else {
-                NO_CORNERS
-            };
+            n += fast::settle(s) as usize;
         }
         complex.fetch_add(n, Relaxed);
     });
@@ -512,10 +489,10 @@ fn classify(flags: &mut [u8], class: &mut Vec<u8>, nv: usize, exact_only: bool) 
 
 /// Stage 3: the keys marked [`COMPLEX`], by the exact path.
 #[inline(never)]
-fn exact<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>, class: &[u8]) -> Result<Exact<S>, BatchError> {
+fn exact<S: Real>(mesh: &MeshView<S>, cls: &Classes, src: &Source<S>, flags: &[u8]) -> Result<Exact<S>, BatchError> {
     let t = mesh.triangle_count()?;
     let nv = mesh.positions.len();
-    let is_complex = |v: usize| class[cls.key_of(v) as usize] == EXACT;
+    let is_complex = |v: usize| fast::exact(flags[cls.key_of(v) as usize]);
     // Their corners, in slot order: (slot, vertex).
     let lists = par::map(t.div_ceil(CHUNK), |c| {
         let mut l = Vec::new();
